@@ -1,0 +1,1 @@
+"""The Raspberry Pi controller: link, pose estimate, fuzzy navigation, field logs."""

@@ -1,0 +1,1 @@
+"""The wire protocol between the vehicle's Arduino firmware and the Raspberry Pi controller."""
