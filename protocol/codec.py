@@ -1,0 +1,72 @@
+"""Encode a message to its line, decode a line to its message.
+
+A line is ``$`` + body + ``*`` + four upper-case hex digits of the CRC-16 of the body + LF, where
+the body is the type letter, the sequence number and the fields, separated by commas.
+:func:`decode` raises only :class:`ProtocolError`, whatever bytes it is given.
+"""
+
+from protocol.crc import crc16
+from protocol.errors import ProtocolError, Reason
+from protocol.fields import HEX_DIGITS
+from protocol.messages import SEQ, SPEC_BY_CLASS, SPEC_BY_TYPE, Message
+
+MAX_LINE_BYTES = 80
+"""Longest line on the wire, counting its terminator (LF, or CR LF)."""
+
+_MAX_CONTENT = MAX_LINE_BYTES - 1
+_MIN_CONTENT = len("$X*0000")
+_PRINTABLE = bytes(range(0x20, 0x7F))
+
+
+def encode(msg: Message) -> bytes:
+    """The line of ``msg``, LF included. Raises ProtocolError(FIELD) if a value does not fit."""
+    spec = SPEC_BY_CLASS.get(type(msg))
+    if spec is None:
+        raise ProtocolError(Reason.UNKNOWN_TYPE, f"{type(msg).__name__} is not a message")
+    parts = [spec.type, SEQ.format(msg.seq)]
+    parts += [field.format(getattr(msg, field.name)) for field in spec.fields]
+    body = ",".join(parts).encode("ascii")
+    return b"$%s*%04X\n" % (body, crc16(body))
+
+
+def check_characters(line: bytes) -> None:
+    """Raise ProtocolError if ``line`` (no terminator) is too long or holds a non-printable byte."""
+    if len(line) > _MAX_CONTENT:
+        raise ProtocolError(Reason.OVERLONG, f"{len(line)} bytes before the newline")
+    if b"\0" in line:
+        raise ProtocolError(Reason.NUL, f"NUL at byte {line.index(0)}")
+    if not line.isascii():
+        raise ProtocolError(Reason.NON_ASCII, "byte >= 0x80")
+    bad = line.translate(None, _PRINTABLE)
+    if bad:
+        raise ProtocolError(Reason.CONTROL, f"control byte 0x{bad[0]:02X}")
+
+
+def decode(line: bytes | str) -> Message:
+    """The message of one line (without its LF terminator). Raises ProtocolError only."""
+    if isinstance(line, str):
+        try:
+            line = line.encode("ascii")
+        except UnicodeEncodeError:
+            raise ProtocolError(Reason.NON_ASCII, "character outside ASCII") from None
+    check_characters(line)
+    n = len(line)
+    if n < _MIN_CONTENT or line[0] != 0x24 or line[n - 5] != 0x2A:  # '$' ... '*'
+        raise ProtocolError(Reason.FRAMING, "expected $<body>*<CRC as 4 hex digits>")
+    crc_text = line[n - 4:].decode("ascii")
+    if not HEX_DIGITS.issuperset(crc_text):
+        raise ProtocolError(Reason.FRAMING, f"CRC {crc_text!r} is not 4 upper-case hex digits")
+    body = line[1:n - 5]
+    expected = crc16(body)
+    if int(crc_text, 16) != expected:
+        raise ProtocolError(Reason.CRC, f"line says {crc_text}, body gives {expected:04X}")
+    parts = body.decode("ascii").split(",")
+    spec = SPEC_BY_TYPE.get(parts[0])
+    if spec is None:
+        raise ProtocolError(Reason.UNKNOWN_TYPE, f"type {parts[0]!r}")
+    fields = spec.fields
+    if len(parts) != len(fields) + 2:
+        raise ProtocolError(
+            Reason.FIELD_COUNT, f"{spec.type} has {len(fields) + 1} fields, got {len(parts) - 1}")
+    values = [field.parse(text) for field, text in zip(fields, parts[2:], strict=True)]
+    return spec.cls(SEQ.parse(parts[1]), *values)
