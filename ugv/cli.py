@@ -1,0 +1,44 @@
+"""`ugv`: the one command line of the stack. Each subcommand is a module with ``main(argv)``.
+
+Subcommands are imported only when used, so `ugv monitor` on the Pi does not load the
+emulator and `ugv emulate` does not load the controller.
+"""
+
+import argparse
+import importlib
+import sys
+from importlib.metadata import PackageNotFoundError, version
+
+from pi_controller.errors import UGVError
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    "monitor": ("pi_controller.monitor", "print the messages on a serial link"),
+}
+
+
+def package_version() -> str:
+    """The installed version of the stack."""
+    try:
+        return version("ugv-stack")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``ugv`` with ``argv`` (default: the process arguments); return the exit code."""
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(prog="ugv", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"ugv {package_version()}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    parser.add_argument("command", choices=sorted(COMMANDS), metavar="COMMAND",
+                        help="; ".join(f"{name}: {text}" for name, (_, text) in COMMANDS.items()))
+    parser.add_argument("args", nargs=argparse.REMAINDER)
+    args = parser.parse_args(argv)
+    module = importlib.import_module(COMMANDS[args.command][0])
+    try:
+        return module.main(args.args)
+    except UGVError as error:
+        if args.debug:
+            raise
+        print(f"ugv: error: {error}", file=sys.stderr)
+        return 1
