@@ -1,0 +1,316 @@
+"""The controller's configuration: one TOML file, loaded into frozen dataclasses.
+
+Every key has a default, so an empty file (or no file: ``load_config(None)``) is a valid
+configuration. ``deploy/ugv.example.toml`` documents every key with its unit and default; a
+test keeps that file and this module in step.
+
+Validation happens once, at start: :func:`load_config` raises :class:`ConfigError` naming the
+file, the dotted key (``vehicle.wheel_radius_m``), the value and what is wrong with it, for a
+file that is missing or not TOML (with its line), an unknown key (with a "did you mean" when a
+known key is close), a value of the wrong type, out of its range, or not one of its choices.
+
+Settings round-trip as plain dicts, in the manner of pySerial's ``get_settings`` /
+``apply_settings``: ``Config.from_dict(cfg.to_dict()) == cfg``; the field log stores
+``to_dict()`` in its header so a run can be replayed with the exact settings it had.
+
+Units are in the key names (``_m``, ``_s``, ``_us``, ``_radps``); all values are SI except
+pulse widths (µs, as on the wire) and the compass offset (degrees, as the CMPS03 reports).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import re
+import tomllib
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Self
+
+
+class ConfigError(ValueError):
+    """The configuration file is missing, not TOML, or holds a bad key or value.
+
+    ``source`` is the file (or ``"<dict>"``), ``key`` the dotted key ("" for the file as a
+    whole), ``problem`` the reason; ``str()`` of the error combines them into one line.
+    """
+
+    def __init__(self, source: str, key: str, problem: str) -> None:
+        self.source = source
+        self.key = key
+        self.problem = problem
+        super().__init__(f"{source}: {key}: {problem}" if key else f"{source}: {problem}")
+
+
+def _key(
+    default: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
+    """Declare a config key: its default and its allowed values (inclusive range or choices)."""
+    return dataclasses.field(default=default, metadata={"lo": lo, "hi": hi, "choices": choices})
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class LinkConfig:
+    """The serial link to the firmware (protocol/SPEC.md §4 for the handshake)."""
+
+    port: str = _key("/dev/ugv-arduino")
+    """Device path or pySerial URL (``loop://``, ``spy://...``, ``/dev/ttyACM0``, a pty)."""
+    baud: int = _key(115200, 1200, 2_000_000)
+    """Line rate, baud; the protocol is specified at 115200 8N1."""
+    handshake_timeout_s: float = _key(3.0, 0.5, 60.0)
+    """Longest wait for the firmware's hello after opening the port, s."""
+    hello_retry_s: float = _key(1.0, 0.1, 10.0)
+    """Period of the host hello sent while no firmware hello has arrived, s."""
+    stale_limit_s: float = _key(0.5, 0.05, 5.0)
+    """No valid frame for this long: the link is stale and the vehicle held stopped, s."""
+    reconnect_backoff_s: float = _key(0.5, 0.05, 60.0)
+    """First wait before reopening a vanished device, s; doubled on each failure."""
+    reconnect_backoff_max_s: float = _key(8.0, 0.05, 600.0)
+    """Longest wait between two reopening attempts, s."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class VehicleConfig:
+    """Geometry and limits of the skid-steer vehicle (THESIS.md §1)."""
+
+    wheel_radius_m: float = _key(0.06, 0.005, 1.0)
+    """Drive wheel radius r, m (thesis text and appendix: 6 cm; its Table 3.1 says 0.12 m)."""
+    half_track_m: float = _key(0.20, 0.01, 2.0)
+    """L, half the distance between the left and right wheel contact lines, m."""
+    counts_per_rev: int = _key(1320, 1, 10_000_000)
+    """Encoder counts per WHEEL revolution: 11-pulse motor-shaft encoder, ×4 quadrature, 30:1."""
+    max_wheel_speed_radps: float = _key(20.94, 0.1, 500.0)
+    """Wheel speed at full command, rad/s (200 RPM no-load: 200 × 2π / 60 = 20.94)."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class SabertoothConfig:
+    """How wheel commands become the two R/C pulse widths of the Sabertooth 2x10."""
+
+    mode: str = _key("independent", choices=("independent", "mixed"))
+    """DIP-switch mode: ``independent`` (S1 motor 1, S2 motor 2) or ``mixed`` (S1 throttle,
+    S2 turning)."""
+    left_input: str = _key("S1", choices=("S1", "S2"))
+    """Independent mode: the input whose motor drives the LEFT side (the other drives the right)."""
+    invert_s1: bool = _key(False)
+    """Reverse the sense of S1: false = a pulse above idle drives forward (or turns left, mixed)."""
+    invert_s2: bool = _key(False)
+    """Reverse the sense of S2 (the same meaning as ``invert_s1``)."""
+    idle_us: int = _key(1500, 1400, 1600)
+    """Pulse width that holds the motors still, µs (nominal 1500)."""
+    full_speed_us: int = _key(500, 50, 500)
+    """Pulse offset from idle at full speed, µs: full speed is idle ± this (1000/2000 µs)."""
+    deadband_us: int = _key(20, 0, 200)
+    """Offsets from idle smaller than this are sent as idle, µs."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class EstimatorConfig:
+    """Pose estimate: odometry fused with the compass heading."""
+
+    compass: str = _key("arduino", choices=("arduino", "pi-i2c"))
+    """Where the CMPS03 is read: through the firmware's frames, or on the Pi's own I2C bus."""
+    compass_weight: float = _key(0.02, 0.0, 1.0)
+    """Complementary-filter weight of the compass heading per frame (0 = odometry only)."""
+    compass_offset_deg: float = _key(0.0, -180.0, 180.0)
+    """Compass reading when the vehicle faces magnetic north (world +y), degrees clockwise."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class NavigatorConfig:
+    """The fuzzy navigator and its stopping rules (THESIS.md §3)."""
+
+    kind: str = _key("switch", choices=("switch", "blend"))
+    """``switch``: the thesis' hard OA/TR switch; ``blend``: smooth blend by obstacle proximity."""
+    rulebase: str = _key("simulation")
+    """Name of a rule base shipped in pi_controller/rulebases/, or a path to a TOML file."""
+    obstacle_threshold_m: float = _key(0.5, 0.03, 4.0)
+    """A range below this sets the obstacle flag (OA-FIS drives), m; the robot's Near: 0–0.5 m."""
+    goal_tolerance_m: float = _key(0.2, 0.01, 10.0)
+    """The goal (or a waypoint) counts as reached within this distance, m."""
+    time_limit_s: float = _key(300.0, 1.0, 86_400.0)
+    """Give up with a clear status after this long without reaching the goal, s."""
+    boxed_in_wait_s: float = _key(1.0, 0.0, 600.0)
+    """Once boxed in, hold the stop at least this long before moving off when the way clears, s."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class LogConfig:
+    """The field log (one JSON Lines file per run)."""
+
+    dir: str = _key("logs")
+    """Directory of the run files; relative to the working directory unless absolute."""
+    max_bytes: int = _key(64 * 1024 * 1024, 4096, 2**40)
+    """Size at which a run continues in a new file (``<run>.1.jsonl``, ...), bytes."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class GpioConfig:
+    """Emergency-stop input and status LED on the Pi's header (BCM numbering)."""
+
+    enabled: bool = _key(False)
+    """Use the GPIO pins at all (off on a PC, or on a Pi without the switch and LED)."""
+    estop_pin: int = _key(17, 0, 27)
+    """E-stop input, BCM number; active low (pressed pulls it to ground), internal pull-up."""
+    estop_debounce_s: float = _key(0.05, 0.0, 1.0)
+    """The e-stop level must hold this long to count, s."""
+    led_pin: int = _key(27, 0, 27)
+    """Status LED output, BCM number, active high."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class WatchdogConfig:
+    """systemd watchdog notifications (``WATCHDOG=1`` on ``$NOTIFY_SOCKET``)."""
+
+    enabled: bool = _key(True)
+    """Notify from the control loop when systemd asks for it (``WatchdogSec=`` sets the period)."""
+
+
+_SECTIONS: dict[str, type] = {
+    "link": LinkConfig,
+    "vehicle": VehicleConfig,
+    "sabertooth": SabertoothConfig,
+    "estimator": EstimatorConfig,
+    "navigator": NavigatorConfig,
+    "log": LogConfig,
+    "gpio": GpioConfig,
+    "watchdog": WatchdogConfig,
+}
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Config:
+    """The whole configuration: one field per TOML section."""
+
+    link: LinkConfig = dataclasses.field(default_factory=LinkConfig)
+    vehicle: VehicleConfig = dataclasses.field(default_factory=VehicleConfig)
+    sabertooth: SabertoothConfig = dataclasses.field(default_factory=SabertoothConfig)
+    estimator: EstimatorConfig = dataclasses.field(default_factory=EstimatorConfig)
+    navigator: NavigatorConfig = dataclasses.field(default_factory=NavigatorConfig)
+    log: LogConfig = dataclasses.field(default_factory=LogConfig)
+    gpio: GpioConfig = dataclasses.field(default_factory=GpioConfig)
+    watchdog: WatchdogConfig = dataclasses.field(default_factory=WatchdogConfig)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """The settings as a nested plain dict ``{section: {key: value}}``, TOML- and JSON-able."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, table: Mapping[str, Any], source: str = "<dict>") -> Self:
+        """Validate ``table`` (as parsed from TOML) and build a Config; absent keys keep defaults.
+
+        Raises :class:`ConfigError` naming ``source``, the dotted key and the value.
+        """
+        if not isinstance(table, Mapping):
+            raise ConfigError(source, "", f"expected a table, got {_describe(table)}")
+        sections = {}
+        for name, value in table.items():
+            section_cls = _SECTIONS.get(name)
+            if section_cls is None:
+                raise ConfigError(source, name, _unknown(name, _SECTIONS, "section"))
+            sections[name] = _build_section(section_cls, name, value, source)
+        return cls(**sections)
+
+
+def keys() -> list[str]:
+    """Every dotted key of the configuration (``"link.port"``, ...), in declaration order."""
+    return [
+        f"{name}.{f.name}"
+        for name, section_cls in _SECTIONS.items()
+        for f in dataclasses.fields(section_cls)
+    ]
+
+
+def load_config(path: str | Path | None) -> Config:
+    """Read and validate the TOML file at ``path``; ``None`` gives the defaults.
+
+    Raises :class:`ConfigError` for a missing or unreadable file, bad TOML (with its line) and
+    any bad key or value.
+    """
+    if path is None:
+        return Config()
+    source = str(path)
+    try:
+        text = Path(path).read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ConfigError(
+            source, "", "no such file (check the path; deploy/ugv.example.toml is a template)"
+        ) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(source, "", f"cannot read the file: {exc}") from None
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(source, "", _toml_problem(exc)) from None
+    return Config.from_dict(table, source)
+
+
+_TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
+
+
+def _toml_problem(exc: tomllib.TOMLDecodeError) -> str:
+    """``"line N, column C: not valid TOML: <reason>"`` from tomllib's message."""
+    message = str(exc)
+    match = _TOML_POSITION.search(message)
+    if match is None:
+        return f"not valid TOML: {message}"
+    reason = message[: match.start()]
+    return f"line {match.group(1)}, column {match.group(2)}: not valid TOML: {reason}"
+
+
+def _build_section(section_cls: type, name: str, table: Any, source: str) -> Any:
+    """One section dataclass from its TOML table, every value checked."""
+    if not isinstance(table, Mapping):
+        raise ConfigError(source, name, f"expected a table [{name}], got {_describe(table)}")
+    hints = typing.get_type_hints(section_cls)
+    fields = {f.name: f for f in dataclasses.fields(section_cls)}
+    values = {}
+    for key, value in table.items():
+        dotted = f"{name}.{key}"
+        field = fields.get(key)
+        if field is None:
+            raise ConfigError(source, dotted, _unknown(key, fields, f"key in [{name}]", name))
+        values[key] = _check_value(source, dotted, value, hints[key], field.metadata)
+    return section_cls(**values)
+
+
+def _check_value(source: str, dotted: str, value: Any, tp: type, meta: Mapping[str, Any]) -> Any:
+    """``value`` converted to ``tp`` (an int is accepted as a float), or ConfigError."""
+    wanted = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}[tp]
+    ok = isinstance(value, tp) and not (tp is int and isinstance(value, bool))
+    if tp is float and isinstance(value, int) and not isinstance(value, bool):
+        ok, value = True, float(value)
+    if not ok:
+        raise ConfigError(source, dotted, f"expected {wanted}, got {_describe(value)}")
+    if tp is float and not math.isfinite(value):
+        raise ConfigError(source, dotted, f"expected a finite number, got {value!r}")
+    lo, hi, choices = meta["lo"], meta["hi"], meta["choices"]
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        raise ConfigError(
+            source, dotted, f"{value!r} is out of range: allowed {lo!r} to {hi!r} inclusive"
+        )
+    if choices is not None and value not in choices:
+        raise ConfigError(
+            source, dotted, f"{value!r} is not one of {', '.join(map(repr, choices))}"
+        )
+    return value
+
+
+def _unknown(name: str, known: Mapping[str, Any], what: str, section: str = "") -> str:
+    """The problem text for an unknown key, with the closest known one if any is close."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    hint = f"; did you mean {section + '.' if section else ''}{close[0]}?" if close else ""
+    return f"unknown {what} {name!r}{hint} (known: {', '.join(known)})"
+
+
+def _describe(value: Any) -> str:
+    """``'a string "0.06"'``-style description of a parsed TOML value for error messages."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+             list: "an array", dict: "a table"}
+    kind = next((k for t, k in kinds.items() if isinstance(value, t)), type(value).__name__)
+    return f"{kind} {value!r}"
