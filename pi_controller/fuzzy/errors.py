@@ -1,0 +1,29 @@
+"""Errors of the fuzzy engine: one root, each class also the builtin a caller would expect."""
+
+from __future__ import annotations
+
+
+class FuzzyError(Exception):
+    """Root of every error raised by :mod:`pi_controller.fuzzy`."""
+
+
+class RuleBaseError(FuzzyError, ValueError):
+    """A rule-base file cannot be read or says something inconsistent.
+
+    The message names the file, the TOML key (for example ``systems.oa.rules[3]``) and the
+    problem, so the fix is one look at the file away.
+    """
+
+    def __init__(self, source: str, key: str, problem: str) -> None:
+        self.source = source
+        self.key = key
+        self.problem = problem
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {problem}")
+
+
+class FuzzyInputError(FuzzyError, ValueError):
+    """An input handed to an engine cannot be fuzzified (NaN, infinite, wrong count).
+
+    The message names the input variable, so a dead sensor shows up by name.
+    """
