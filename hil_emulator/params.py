@@ -42,8 +42,6 @@ def param(
 ) -> Any:
     """Declare a parameter field: default, inclusive range [lo, hi], unit and description."""
     meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc, "choices": choices}
-    if dataclasses.is_dataclass(default):
-        return dataclasses.field(default_factory=lambda: default, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
 
 

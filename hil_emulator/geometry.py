@@ -1,0 +1,168 @@
+"""Planar geometry for the world model: distances, overlaps and sonar cones.
+
+All functions are scalar pure Python (called in the emulator's inner loops, where numpy's
+per-call overhead would dominate). Points are ``(x, y)`` tuples in metres, in whatever frame the
+caller uses consistently; angles in radians. Polygons are vertex lists in order (either sense),
+simple (non-self-intersecting), convex or not.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+Point = tuple[float, float]
+
+INF = math.inf
+
+
+def point_segment_distance(px: float, py: float, a: Point, b: Point) -> float:
+    """Distance from (px, py) to the segment a–b."""
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    qx, qy = px - ax, py - ay
+    den = dx * dx + dy * dy
+    t = 0.0 if den == 0.0 else max(0.0, min(1.0, (qx * dx + qy * dy) / den))
+    return math.hypot(qx - t * dx, qy - t * dy)
+
+
+def _cross(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> float:
+    return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
+
+
+def segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool:
+    """True if the closed segments a–b and c–d share a point."""
+    d1 = _cross(c[0], c[1], d[0], d[1], a[0], a[1])
+    d2 = _cross(c[0], c[1], d[0], d[1], b[0], b[1])
+    d3 = _cross(a[0], a[1], b[0], b[1], c[0], c[1])
+    d4 = _cross(a[0], a[1], b[0], b[1], d[0], d[1])
+    if ((d1 > 0 > d2) or (d1 < 0 < d2)) and ((d3 > 0 > d4) or (d3 < 0 < d4)):
+        return True
+    # collinear or touching cases
+    return (
+        (d1 == 0 and point_segment_distance(a[0], a[1], c, d) == 0.0)
+        or (d2 == 0 and point_segment_distance(b[0], b[1], c, d) == 0.0)
+        or (d3 == 0 and point_segment_distance(c[0], c[1], a, b) == 0.0)
+        or (d4 == 0 and point_segment_distance(d[0], d[1], a, b) == 0.0)
+    )
+
+
+def segment_distance(a: Point, b: Point, c: Point, d: Point) -> float:
+    """Distance between the segments a–b and c–d (0 if they intersect)."""
+    if segments_intersect(a, b, c, d):
+        return 0.0
+    return min(
+        point_segment_distance(a[0], a[1], c, d),
+        point_segment_distance(b[0], b[1], c, d),
+        point_segment_distance(c[0], c[1], a, b),
+        point_segment_distance(d[0], d[1], a, b),
+    )
+
+
+def point_in_polygon(px: float, py: float, poly: Sequence[Point]) -> bool:
+    """Even-odd rule: True if (px, py) is strictly inside ``poly``."""
+    inside = False
+    n = len(poly)
+    for i in range(n):
+        x1, y1 = poly[i]
+        x2, y2 = poly[(i + 1) % n]
+        if (y1 > py) != (y2 > py):
+            x_at = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
+            if px < x_at:
+                inside = not inside
+    return inside
+
+
+def edges(poly: Sequence[Point]) -> list[tuple[Point, Point]]:
+    """The polygon's edges as (start, end) pairs, closing the loop."""
+    return [(poly[i], poly[(i + 1) % len(poly)]) for i in range(len(poly))]
+
+
+def polygon_distance(p: Sequence[Point], q: Sequence[Point]) -> float:
+    """Distance between two polygons (areas): 0 if they overlap, touch or one contains the other."""
+    if point_in_polygon(p[0][0], p[0][1], q) or point_in_polygon(q[0][0], q[0][1], p):
+        return 0.0
+    best = INF
+    for a, b in edges(p):
+        for c, d in edges(q):
+            best = min(best, segment_distance(a, b, c, d))
+            if best == 0.0:
+                return 0.0
+    return best
+
+
+def polygon_circle_distance(poly: Sequence[Point], cx: float, cy: float, radius: float) -> float:
+    """Signed distance from a polygon (area) to a disc: negative when they overlap."""
+    edge = min(point_segment_distance(cx, cy, a, b) for a, b in edges(poly))
+    if point_in_polygon(cx, cy, poly):
+        return -edge - radius
+    return edge - radius
+
+
+def rectangle(
+    x: float, y: float, cos_t: float, sin_t: float, front: float, back: float, half_w: float
+) -> list[Point]:
+    """Corners (world) of a body rectangle spanning body x ∈ [−back, front], y ∈ ±half_w."""
+    out = []
+    for bx, by in ((front, half_w), (-back, half_w), (-back, -half_w), (front, -half_w)):
+        out.append((x + bx * cos_t - by * sin_t, y + bx * sin_t + by * cos_t))
+    return out
+
+
+def cone_segment(
+    px: float, py: float, e1x: float, e1y: float, e2x: float, e2y: float, a: Point, b: Point
+) -> float:
+    """Nearest distance from the apex (px, py) to the part of segment a–b inside a cone.
+
+    The cone is the wedge from edge direction e1 counter-clockwise to e2 (unit vectors, opening
+    below π). Returns ``inf`` if no part of the segment lies inside.
+    """
+    ax, ay = a[0] - px, a[1] - py
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    lo, hi = 0.0, 1.0
+    # inside ⇔ cross(e1, q) ≥ 0 and cross(q, e2) ≥ 0, q = a + t d: each linear in t
+    for c0, c1 in (
+        (e1x * ay - e1y * ax, e1x * dy - e1y * dx),
+        (ax * e2y - ay * e2x, dx * e2y - dy * e2x),
+    ):
+        if c1 == 0.0:
+            if c0 < 0.0:
+                return INF
+        elif c1 > 0.0:
+            lo = max(lo, -c0 / c1)
+        else:
+            hi = min(hi, -c0 / c1)
+    if lo > hi:
+        return INF
+    den = dx * dx + dy * dy
+    t = 0.0 if den == 0.0 else -(ax * dx + ay * dy) / den
+    t = max(lo, min(hi, t))
+    return math.hypot(ax + t * dx, ay + t * dy)
+
+
+def cone_circle(
+    px: float,
+    py: float,
+    ux: float,
+    uy: float,
+    cos_half: float,
+    edge_dirs: tuple[Point, Point],
+    cx: float,
+    cy: float,
+    radius: float,
+) -> float:
+    """Nearest distance from the apex to the part of a disc inside the cone (axis u), or inf."""
+    qx, qy = cx - px, cy - py
+    dist = math.hypot(qx, qy)
+    if dist <= radius:
+        return 0.0
+    if qx * ux + qy * uy >= dist * cos_half:
+        return dist - radius
+    # the disc's nearest point is outside the cone: the answer lies on one of the edge rays
+    best = INF
+    for ex, ey in edge_dirs:
+        along = qx * ex + qy * ey
+        disc = radius * radius - (dist * dist - along * along)
+        if along > 0.0 and disc >= 0.0:
+            best = min(best, along - math.sqrt(disc))
+    return best

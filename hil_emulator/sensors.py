@@ -1,0 +1,296 @@
+"""Sensor models: three HC-SR04 rangers, the CMPS03 compass and two wheel encoders.
+
+Each model turns a true value (from the world and the vehicle) into what the real part would
+report, with noise, quantisation and failure modes drawn from its own seeded
+``numpy.random.Generator`` (so a scenario seed gives the same readings every run, and switching
+one sensor's fault does not change another's random stream). All parameters are named,
+documented and range-checked (compare ArduPilot SITL's ``SIM_SONAR_*``).
+
+HC-SR04 rangers (:class:`RangerParams`, :class:`Rangers`)
+    A cone of ``cone_deg`` full angle (default 15°) from the mounting pose; the reading is the
+    distance to the nearest wall or obstacle surface inside the cone, in whole millimetres
+    (Gaussian noise ``noise_sd_mm``, then rounded). Nothing within ``max_range_mm`` (4000), or a
+    random dropout (``dropout_prob``, like SIM_SONAR_GLITCH): ``None`` ("no echo"). Surfaces
+    nearer than ``min_range_mm`` (20) read 20 mm: the echo cannot be timed any shorter. The
+    rangers fire one at a time in mounting order (left, front, right, left, …), one every
+    ``ping_interval_ms`` (default 30, at least 29 as in the firmware, so an echo from 4 m —
+    23.5 ms — has died down); each holds its latest reading until its next ping, and reads
+    ``None`` before its first.
+CMPS03 compass (:class:`CompassParams`, :class:`Compass`)
+    Heading in tenths of a degree, 0–3599, clockwise from magnetic north, with north = world
+    +y. From the world heading θ (rad, counter-clockwise from +x) the ideal reading is
+    ψ = 90° − θ (mod 360°). Hard iron: a field fixed to the body, ``hard_iron_x``/``_y`` in
+    units of the horizontal earth field, added to the body-frame field before the heading is
+    computed (a heading-dependent error of up to asin(|h|)); ``offset_deg`` a constant mounting
+    or declination error; ``noise_sd_deg`` Gaussian noise; then rounded to 0.1°.
+Encoders (:class:`EncoderParams`, :class:`Encoders`)
+    Counts per wheel revolution ``counts_per_rev``: default 3200 = a 16-line disc on the motor
+    shaft read in 4× quadrature (64 edges per motor turn) behind a 50:1 gearbox, close to the
+    49:1 implied by the motor model. Totals are floor(wheel angle / 2π × counts_per_rev),
+    positive forward on both sides, wrapped like a signed 32-bit integer.
+
+Faults (:class:`SensorFaults`) switch at run time: a ranger stuck (repeats its last reading),
+a ranger always no-echo, the compass failed (reading ``None``), an encoder stuck (count frozen).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hil_emulator.params import ParameterError, check, param
+from hil_emulator.world import World
+
+RANGERS = ("left", "front", "right")
+ENCODERS = ("left", "right")
+
+
+def wrap_int32(n: int) -> int:
+    """Wrap an integer into the signed 32-bit range, as the firmware's long counter does."""
+    return (n + 2**31) % 2**32 - 2**31
+
+
+@dataclass(frozen=True)
+class Mount:
+    """Sensor pose on the body: position (m, body frame) and yaw (degrees, CCW from +x)."""
+
+    x_m: float = param(0.125, -1.0, 1.0, "m", "ahead of the drive-axle midpoint")
+    y_m: float = param(0.0, -1.0, 1.0, "m", "left of the centre line")
+    yaw_deg: float = param(0.0, -180.0, 180.0, "°", "pointing direction, CCW from forward")
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+@dataclass(frozen=True)
+class RangerMounts:
+    """Where the three rangers sit: at the front edge of the body, sides looking 45° out."""
+
+    left: Mount = field(default_factory=lambda: Mount(0.125, 0.10, 45.0))
+    front: Mount = field(default_factory=lambda: Mount(0.125, 0.0, 0.0))
+    right: Mount = field(default_factory=lambda: Mount(0.125, -0.10, -45.0))
+
+
+@dataclass(frozen=True)
+class RangerParams:
+    """HC-SR04 model parameters (shared by the three rangers)."""
+
+    cone_deg: float = param(15.0, 1.0, 60.0, "°", "full angle of the sensing cone")
+    min_range_mm: int = param(20, 0, 500, "mm", "nearest measurable distance")
+    max_range_mm: int = param(4000, 100, 10000, "mm", "farthest echo; beyond it no echo")
+    noise_sd_mm: float = param(3.0, 0.0, 200.0, "mm", "standard deviation of range noise")
+    dropout_prob: float = param(0.0, 0.0, 1.0, "", "probability a ping returns no echo")
+    ping_interval_ms: float = param(30.0, 29.0, 1000.0, "ms", "time between successive pings")
+    mounts: RangerMounts = field(default_factory=RangerMounts)
+
+    def __post_init__(self) -> None:
+        check(self)
+        if self.min_range_mm >= self.max_range_mm:
+            raise ParameterError("min_range_mm", "must be below max_range_mm")
+
+
+@dataclass(frozen=True)
+class CompassParams:
+    """CMPS03 model parameters."""
+
+    noise_sd_deg: float = param(0.5, 0.0, 45.0, "°", "standard deviation of heading noise")
+    offset_deg: float = param(0.0, -180.0, 180.0, "°", "constant mounting/declination error")
+    hard_iron_x: float = param(0.0, -0.9, 0.9, "", "body-x hard-iron field / earth field")
+    hard_iron_y: float = param(0.0, -0.9, 0.9, "", "body-y hard-iron field / earth field")
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+@dataclass(frozen=True)
+class EncoderParams:
+    """Quadrature encoder parameters."""
+
+    counts_per_rev: int = param(3200, 1, 10_000_000, "counts", "per wheel revolution")
+
+    def __post_init__(self) -> None:
+        check(self)
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """All sensor parameters of a vehicle."""
+
+    ranger: RangerParams = field(default_factory=RangerParams)
+    compass: CompassParams = field(default_factory=CompassParams)
+    encoder: EncoderParams = field(default_factory=EncoderParams)
+
+
+class Switches:
+    """Named on/off fault switches, settable as ``s.front = True`` or ``s["front"] = True``."""
+
+    def __init__(self, names: tuple[str, ...]) -> None:
+        self._state = dict.fromkeys(names, False)
+
+    def _known(self, name: str) -> str:
+        if name not in self._state:
+            raise KeyError(f"unknown sensor {name!r}; expected one of {', '.join(self._state)}")
+        return name
+
+    def __getitem__(self, name: str) -> bool:
+        return self._state[self._known(name)]
+
+    def __setitem__(self, name: str, on: bool) -> None:
+        self._state[self._known(name)] = bool(on)
+
+    def __getattr__(self, name: str) -> bool:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self[name]
+        except KeyError as exc:
+            raise AttributeError(str(exc)) from None
+
+    def __setattr__(self, name: str, on: bool) -> None:
+        if name.startswith("_"):
+            object.__setattr__(self, name, on)
+        else:
+            self[name] = on
+
+    def as_dict(self) -> dict[str, bool]:
+        """Switch states by name."""
+        return dict(self._state)
+
+
+class SensorFaults:
+    """Run-time sensor fault switches (all off at start).
+
+    ``ranger_stuck[name]`` / ``ranger_no_echo[name]`` for name in left, front, right;
+    ``compass_fault``; ``encoder_stuck[name]`` for left, right. :meth:`set` takes a dotted name,
+    e.g. ``faults.set("ranger_stuck.front", True)``, for command lines.
+    """
+
+    def __init__(self) -> None:
+        self.ranger_stuck = Switches(RANGERS)
+        self.ranger_no_echo = Switches(RANGERS)
+        self.encoder_stuck = Switches(ENCODERS)
+        self.compass_fault = False
+
+    def set(self, name: str, on: bool) -> None:
+        """Switch the fault ``name`` ("compass_fault" or "<group>.<sensor>") on or off."""
+        if name == "compass_fault":
+            self.compass_fault = bool(on)
+            return
+        group, _, sensor = name.partition(".")
+        groups = {
+            "ranger_stuck": self.ranger_stuck,
+            "ranger_no_echo": self.ranger_no_echo,
+            "encoder_stuck": self.encoder_stuck,
+        }
+        switches = groups.get(group)
+        if switches is None:
+            raise KeyError(
+                f"unknown fault {name!r}; expected compass_fault, ranger_stuck.<ranger>, "
+                "ranger_no_echo.<ranger> or encoder_stuck.<encoder>"
+            )
+        switches[sensor] = on
+
+    def as_dict(self) -> dict:
+        """JSON-able state of every switch."""
+        return {
+            "ranger_stuck": self.ranger_stuck.as_dict(),
+            "ranger_no_echo": self.ranger_no_echo.as_dict(),
+            "compass_fault": self.compass_fault,
+            "encoder_stuck": self.encoder_stuck.as_dict(),
+        }
+
+
+class Rangers:
+    """The three HC-SR04 rangers and their firing schedule."""
+
+    def __init__(self, params: RangerParams, rng: np.random.Generator) -> None:
+        self.params = params
+        self._rng = rng
+        self._mounts = [
+            (m.x_m, m.y_m, math.radians(m.yaw_deg))
+            for m in (params.mounts.left, params.mounts.front, params.mounts.right)
+        ]
+        self._half_angle = math.radians(0.5 * params.cone_deg)
+        self.readings: dict[str, int | None] = dict.fromkeys(RANGERS)
+        """Latest reading per ranger, mm or None (no echo / not yet fired)."""
+        self.truth_m: dict[str, float | None] = dict.fromkeys(RANGERS)
+        """True distance (m) at each ranger's latest ping; None if nothing within range."""
+        self.next_ping_s = 0.0
+        """Time (s) of the next ping."""
+        self._turn = 0
+
+    def measure(self, true_m: float) -> int | None:
+        """One ping's reading (mm, or None) for a true distance in metres (inf: nothing)."""
+        p = self.params
+        noise = self._rng.normal(0.0, p.noise_sd_mm) if p.noise_sd_mm > 0.0 else 0.0
+        dropped = self._rng.random() < p.dropout_prob
+        if dropped or true_m * 1000.0 > p.max_range_mm:
+            return None
+        mm = round(true_m * 1000.0 + noise)
+        if mm > p.max_range_mm:
+            return None
+        return max(p.min_range_mm, mm)
+
+    def ping(
+        self, t: float, world: World, x: float, y: float, theta: float, faults: SensorFaults
+    ) -> str:
+        """Fire the ranger whose turn it is, at vehicle pose (m, m, rad); returns its name."""
+        name = RANGERS[self._turn]
+        mx, my, myaw = self._mounts[self._turn]
+        c, s = math.cos(theta), math.sin(theta)
+        true_m = world.cone_range(
+            t, x + mx * c - my * s, y + mx * s + my * c, theta + myaw, self._half_angle
+        )
+        reading = self.measure(true_m)
+        self.truth_m[name] = true_m if true_m * 1000.0 <= self.params.max_range_mm else None
+        if faults.ranger_no_echo[name]:
+            self.readings[name] = None
+        elif not faults.ranger_stuck[name]:
+            self.readings[name] = reading
+        self._turn = (self._turn + 1) % len(RANGERS)
+        self.next_ping_s += self.params.ping_interval_ms * 1e-3
+        return name
+
+
+class Compass:
+    """CMPS03 heading from the world heading."""
+
+    def __init__(self, params: CompassParams, rng: np.random.Generator) -> None:
+        self.params = params
+        self._rng = rng
+
+    def true_heading_deg(self, theta: float) -> float:
+        """Ideal compass heading (°, clockwise from north = +y, [0, 360)) for world θ (rad)."""
+        return (90.0 - math.degrees(theta)) % 360.0
+
+    def read(self, theta: float, faults: SensorFaults) -> int | None:
+        """Reading in tenths of a degree 0–3599 for world heading θ (rad), or None if failed."""
+        p = self.params
+        noise = self._rng.normal(0.0, p.noise_sd_deg) if p.noise_sd_deg > 0.0 else 0.0
+        if faults.compass_fault:
+            return None
+        # earth field (horizontal, unit, pointing north) in the body frame, plus hard iron
+        bx = math.sin(theta) + p.hard_iron_x
+        by = math.cos(theta) + p.hard_iron_y
+        psi = math.degrees(math.atan2(by, bx)) + p.offset_deg + noise
+        return round(psi * 10.0) % 3600
+
+
+class Encoders:
+    """Two wheel encoders with int32 totals."""
+
+    def __init__(self, params: EncoderParams) -> None:
+        self.params = params
+        self._held = {"left": 0, "right": 0}
+
+    def read(self, wheel_angles: tuple[float, float], faults: SensorFaults) -> tuple[int, int]:
+        """(left, right) totals for wheel angles (rad since the start)."""
+        scale = self.params.counts_per_rev / (2.0 * math.pi)
+        out = []
+        for name, angle in zip(ENCODERS, wheel_angles, strict=True):
+            if not faults.encoder_stuck[name]:
+                self._held[name] = wrap_int32(math.floor(angle * scale))
+            out.append(self._held[name])
+        return out[0], out[1]

@@ -1,0 +1,400 @@
+"""The world: rectangular bounds (walls), static and moving obstacles, the vehicle footprint,
+collisions and clearance.
+
+World frame as in :mod:`hil_emulator.vehicle` (metres, x east, y north). Obstacles translate
+without rotating. Their motion is evaluated lazily at the times the plant asks about (sensor
+pings, clearance checks, trace records), which must not decrease.
+
+Motion models
+-------------
+- :class:`Static`.
+- :class:`ConstantVelocity` (vx, vy in m/s): straight lines, reflecting off the walls — the
+  obstacle's bounding box stays inside the bounds; each axis is a triangle wave, evaluated in
+  closed form.
+- :class:`RandomWalk`: constant ``speed_m_s``; the heading is redrawn uniformly in [0, 2π) after
+  intervals drawn uniformly from ``[turn_min_s, turn_max_s]`` (the thesis' "random movement"),
+  reflecting off the walls in between. Draws come from the obstacle's own seeded generator, so
+  a scenario seed fixes every path regardless of how often the world is queried.
+
+Footprint
+---------
+The vehicle is a rectangle in the body frame (see :class:`VehicleParams`): 0.25 m long (the
+thesis body, 25 cm, under which the two 12 cm wheels of a side fit) by 0.45 m wide (track
+2L = 0.40 m between wheel planes plus one 5 cm wheel width; the thesis gives no wheel width),
+centred ``footprint_offset_m`` ahead of the drive-axle midpoint (default 0).
+
+Clearance
+---------
+The clearance is the distance in metres from the footprint to the nearest obstacle or wall (0
+when touching or overlapping: a collision). :class:`ClearanceMonitor` keeps the minimum over the
+whole run without computing every distance every step: a distance changes no faster than the
+relative speed bound (vehicle speed + yaw rate × footprint radius + obstacle speed), so after a
+check at distance d with the run's minimum m, the next check of that item is due no sooner than
+(d − m) / bound later (capped at ``MAX_SKIP_S``). No new minimum and no collision can be missed
+as long as the vehicle respects the speed bounds, which the plant derives from the motors.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hil_emulator import geometry
+from hil_emulator.geometry import INF, Point
+from hil_emulator.vehicle import VehicleParams
+
+MAX_SKIP_S = 0.5
+"""Longest interval (s) between two clearance checks of one item."""
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Axis-aligned workspace rectangle (world, metres); its edges are walls."""
+
+    xmin: float
+    ymin: float
+    xmax: float
+    ymax: float
+
+    def walls(self) -> list[tuple[Point, Point]]:
+        """The four wall segments."""
+        corners = [
+            (self.xmin, self.ymin),
+            (self.xmax, self.ymin),
+            (self.xmax, self.ymax),
+            (self.xmin, self.ymax),
+        ]
+        return geometry.edges(corners)
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Disc obstacle: centre (m, world, at t = 0) and radius (m)."""
+
+    cx: float
+    cy: float
+    radius: float
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) at t = 0."""
+        r = self.radius
+        return self.cx - r, self.cy - r, self.cx + r, self.cy + r
+
+    def centre(self) -> Point:
+        """Reference point (m): the centre."""
+        return self.cx, self.cy
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """Polygon obstacle: vertices (m, world, at t = 0), in order."""
+
+    vertices: tuple[Point, ...]
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) at t = 0."""
+        xs = [p[0] for p in self.vertices]
+        ys = [p[1] for p in self.vertices]
+        return min(xs), min(ys), max(xs), max(ys)
+
+    def centre(self) -> Point:
+        """Reference point (m): the vertex mean."""
+        n = len(self.vertices)
+        return sum(p[0] for p in self.vertices) / n, sum(p[1] for p in self.vertices) / n
+
+
+@dataclass(frozen=True)
+class Static:
+    """Obstacle does not move."""
+
+
+@dataclass(frozen=True)
+class ConstantVelocity:
+    """Constant velocity (m/s, world), reflecting off the walls."""
+
+    vx: float
+    vy: float
+
+
+@dataclass(frozen=True)
+class RandomWalk:
+    """Constant speed (m/s); new uniform random heading every U[turn_min_s, turn_max_s] s."""
+
+    speed_m_s: float
+    turn_min_s: float
+    turn_max_s: float
+
+
+Shape = Circle | Polygon
+Motion = Static | ConstantVelocity | RandomWalk
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """One obstacle of a scenario: its shape at t = 0 and how it moves."""
+
+    shape: Shape
+    motion: Motion = field(default_factory=Static)
+
+
+def _fold(u: float, lo: float, span: float) -> tuple[float, float]:
+    """Triangle wave: unfolded coordinate u ≥ … → (position in [lo, lo+span], direction ±1)."""
+    if span <= 0.0:
+        return lo, 0.0
+    w = u % (2.0 * span)
+    return (lo + w, 1.0) if w <= span else (lo + 2.0 * span - w, -1.0)
+
+
+class Obstacle:
+    """Run-time state of one obstacle: offset (m) of its shape from its t = 0 placement."""
+
+    def __init__(self, spec: ObstacleSpec, bounds: Bounds, rng: np.random.Generator) -> None:
+        self.spec = spec
+        self.shape = spec.shape
+        self.moving = not isinstance(spec.motion, Static)
+        x0, y0, x1, y1 = spec.shape.extent()
+        # admissible offsets keep the bounding box inside the bounds
+        self._lo = (bounds.xmin - x0, bounds.ymin - y0)
+        self._span = (
+            max(0.0, (bounds.xmax - x1) - (bounds.xmin - x0)),
+            max(0.0, (bounds.ymax - y1) - (bounds.ymin - y0)),
+        )
+        # unfolded coordinates at the start of the current segment
+        self._u0 = (-self._lo[0], -self._lo[1])
+        self._t0 = 0.0
+        self._rng = rng
+        motion = spec.motion
+        if isinstance(motion, ConstantVelocity):
+            self._vel = (motion.vx, motion.vy)
+            self._t_end = INF
+        elif isinstance(motion, RandomWalk):
+            self._new_segment(0.0)
+        else:
+            self._vel = (0.0, 0.0)
+            self._t_end = INF
+        cx, cy = spec.shape.centre()
+        if isinstance(spec.shape, Circle):
+            self.bound_radius = spec.shape.radius
+        else:
+            self.bound_radius = max(math.hypot(px - cx, py - cy) for px, py in spec.shape.vertices)
+        self._centre0 = (cx, cy)
+        self.speed = (
+            math.hypot(*self._vel) if not isinstance(motion, RandomWalk) else (motion.speed_m_s)
+        )
+
+    def _new_segment(self, t: float) -> None:
+        motion = self.spec.motion
+        heading = self._rng.uniform(0.0, 2.0 * math.pi)
+        self._vel = (motion.speed_m_s * math.cos(heading), motion.speed_m_s * math.sin(heading))
+        self._t0 = t
+        self._t_end = t + self._rng.uniform(motion.turn_min_s, motion.turn_max_s)
+
+    def offset(self, t: float) -> Point:
+        """Offset (m, world) of the shape at time ``t`` (s) from its t = 0 placement."""
+        if not self.moving:
+            return 0.0, 0.0
+        while t >= self._t_end:
+            dt = self._t_end - self._t0
+            self._u0 = (self._u0[0] + self._vel[0] * dt, self._u0[1] + self._vel[1] * dt)
+            self._new_segment(self._t_end)
+        dt = t - self._t0
+        ox, _ = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
+        oy, _ = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
+        return ox, oy
+
+    def state(self, t: float) -> dict:
+        """JSON-able pose record at time ``t``: reference point and velocity (m, m/s)."""
+        ox, oy = self.offset(t)
+        dt = t - self._t0
+        _, sx = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
+        _, sy = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
+        return {
+            "x": self._centre0[0] + ox,
+            "y": self._centre0[1] + oy,
+            "vx": sx * self._vel[0],
+            "vy": sy * self._vel[1],
+        }
+
+    def distance_to_polygon(self, t: float, poly: list[Point]) -> float:
+        """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint) at time t."""
+        ox, oy = self.offset(t)
+        shape = self.shape
+        if isinstance(shape, Circle):
+            return max(
+                0.0,
+                geometry.polygon_circle_distance(poly, shape.cx + ox, shape.cy + oy, shape.radius),
+            )
+        moved = [(px - ox, py - oy) for px, py in poly]  # footprint into the shape's own frame
+        return geometry.polygon_distance(moved, shape.vertices)
+
+    def cone_distance(
+        self,
+        t: float,
+        px: float,
+        py: float,
+        ux: float,
+        uy: float,
+        cos_half: float,
+        edge_dirs: tuple[Point, Point],
+    ) -> float:
+        """Nearest distance (m) from a sensor apex to this obstacle inside its cone, or inf."""
+        ox, oy = self.offset(t)
+        shape = self.shape
+        if isinstance(shape, Circle):
+            return geometry.cone_circle(
+                px, py, ux, uy, cos_half, edge_dirs, shape.cx + ox, shape.cy + oy, shape.radius
+            )
+        (e1x, e1y), (e2x, e2y) = edge_dirs
+        qx, qy = px - ox, py - oy
+        if geometry.point_in_polygon(qx, qy, shape.vertices):
+            return 0.0
+        return min(
+            geometry.cone_segment(qx, qy, e1x, e1y, e2x, e2y, a, b)
+            for a, b in geometry.edges(shape.vertices)
+        )
+
+    def centre_at(self, t: float) -> Point:
+        """Reference point (m, world) at time t."""
+        ox, oy = self.offset(t)
+        return self._centre0[0] + ox, self._centre0[1] + oy
+
+
+class Footprint:
+    """The vehicle rectangle relative to its pose reference point (drive-axle midpoint)."""
+
+    def __init__(self, params: VehicleParams) -> None:
+        half_l = 0.5 * params.footprint_length_m
+        self.front = params.footprint_offset_m + half_l
+        self.back = half_l - params.footprint_offset_m
+        self.half_width = 0.5 * params.footprint_width_m
+        self.radius = math.hypot(max(abs(self.front), abs(self.back)), self.half_width)
+        """Radius (m) of the circle about the reference point containing the footprint."""
+
+    def polygon(self, x: float, y: float, theta: float) -> list[Point]:
+        """Corners in the world frame at pose (x, y, θ)."""
+        return geometry.rectangle(
+            x, y, math.cos(theta), math.sin(theta), self.front, self.back, self.half_width
+        )
+
+    def wall_distance(self, bounds: Bounds, x: float, y: float, theta: float) -> float:
+        """Distance (m) from the footprint to the nearest wall, negative when through it."""
+        c, s = math.cos(theta), math.sin(theta)
+        xs, ys = [], []
+        for px, py in geometry.rectangle(x, y, c, s, self.front, self.back, self.half_width):
+            xs.append(px)
+            ys.append(py)
+        return min(
+            min(xs) - bounds.xmin,
+            bounds.xmax - max(xs),
+            min(ys) - bounds.ymin,
+            bounds.ymax - max(ys),
+        )
+
+
+class World:
+    """Bounds, obstacles and the queries the plant and sensors need."""
+
+    def __init__(self, bounds: Bounds, obstacles: list[ObstacleSpec], seed: int) -> None:
+        self.bounds = bounds
+        self.walls = bounds.walls()
+        rngs = [
+            np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(len(obstacles))
+        ]
+        self.obstacles = [
+            Obstacle(spec, bounds, rng) for spec, rng in zip(obstacles, rngs, strict=True)
+        ]
+
+    def cone_range(
+        self, t: float, px: float, py: float, heading: float, half_angle: float
+    ) -> float:
+        """True distance (m) from a sensor at (px, py) looking along ``heading`` (rad, world)
+        to the nearest wall or obstacle surface inside a cone of ``half_angle`` (rad); inf if none.
+        """
+        ux, uy = math.cos(heading), math.sin(heading)
+        e1 = (math.cos(heading - half_angle), math.sin(heading - half_angle))
+        e2 = (math.cos(heading + half_angle), math.sin(heading + half_angle))
+        best = min(
+            geometry.cone_segment(px, py, e1[0], e1[1], e2[0], e2[1], a, b) for a, b in self.walls
+        )
+        cos_half = math.cos(half_angle)
+        for ob in self.obstacles:
+            cx, cy = ob.centre_at(t)
+            if math.hypot(cx - px, cy - py) - ob.bound_radius >= best:
+                continue
+            best = min(best, ob.cone_distance(t, px, py, ux, uy, cos_half, (e1, e2)))
+        return best
+
+    def obstacle_states(self, t: float) -> list[dict]:
+        """JSON-able list of obstacle poses at time t."""
+        return [ob.state(t) for ob in self.obstacles]
+
+
+class ClearanceMonitor:
+    """Tracks collision and the run's minimum clearance of a footprint in a world.
+
+    ``speed_bound_m_s`` and ``yaw_rate_bound_rad_s`` bound the vehicle's motion (see the module
+    docstring); the plant sets them from the motors' no-load speed at the battery voltage.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        footprint: Footprint,
+        speed_bound_m_s: float,
+        yaw_rate_bound_rad_s: float,
+    ) -> None:
+        self.world = world
+        self.footprint = footprint
+        self.min_clearance_m = INF
+        """Smallest clearance (m) seen so far."""
+        self.collided = False
+        self.first_collision: dict | None = None
+        """{"t": s, "with": "wall" | "obstacles[i]"} of the first contact, if any."""
+        self._next = [0.0] * (len(world.obstacles) + 1)  # per obstacle, last entry: the walls
+        self._next_any = 0.0
+        self._rate = speed_bound_m_s + yaw_rate_bound_rad_s * footprint.radius
+
+    def _record(self, t: float, distance: float, what: str) -> None:
+        if distance < self.min_clearance_m:
+            self.min_clearance_m = max(0.0, distance)
+        if distance <= 0.0 and not self.collided:
+            self.collided = True
+            self.first_collision = {"t": t, "with": what}
+
+    def update(self, t: float, x: float, y: float, theta: float) -> None:
+        """Account for the pose (m, m, rad) at time t (s); cheap unless a check is due."""
+        if t < self._next_any:
+            return
+        world, fp = self.world, self.footprint
+        poly = None
+        nxt = self._next
+        walls = len(nxt) - 1
+        for i in range(walls + 1):
+            if nxt[i] > t:
+                continue
+            if i == walls:
+                d = fp.wall_distance(world.bounds, x, y, theta)
+                self._record(t, d, "wall")
+                rate = self._rate
+            else:
+                ob = world.obstacles[i]
+                cx, cy = ob.centre_at(t)
+                d = math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius
+                if d <= self.min_clearance_m:  # the bounding circles cannot rule it out
+                    if poly is None:
+                        poly = fp.polygon(x, y, theta)
+                    d = ob.distance_to_polygon(t, poly)
+                    self._record(t, d, f"obstacles[{i}]")
+                rate = self._rate + ob.speed
+            nxt[i] = t + min(MAX_SKIP_S, max(0.0, d - self.min_clearance_m) / rate)
+        self._next_any = min(nxt)
+
+    def clearance(self, t: float, x: float, y: float, theta: float) -> float:
+        """Exact current clearance (m, ≥ 0) at pose (x, y, θ) and time t."""
+        poly = self.footprint.polygon(x, y, theta)
+        best = max(0.0, self.footprint.wall_distance(self.world.bounds, x, y, theta))
+        for ob in self.world.obstacles:
+            best = min(best, ob.distance_to_polygon(t, poly))
+        return best
