@@ -82,31 +82,36 @@ class VehicleConfig:
     """Drive wheel radius r, m (thesis text and appendix: 6 cm; its Table 3.1 says 0.12 m)."""
     half_track_m: float = _key(0.20, 0.01, 2.0)
     """L, half the distance between the left and right wheel contact lines, m."""
-    counts_per_rev: int = _key(1320, 1, 10_000_000)
-    """Encoder counts per WHEEL revolution: 11-pulse motor-shaft encoder, ×4 quadrature, 30:1."""
+    counts_per_rev: int = _key(3200, 1, 10_000_000)
+    """Encoder counts per WHEEL revolution: 16-line motor-shaft disc, ×4 quadrature, 50:1 gearbox
+    (the emulator's default vehicle has the same)."""
     max_wheel_speed_radps: float = _key(20.94, 0.1, 500.0)
     """Wheel speed at full command, rad/s (200 RPM no-load: 200 × 2π / 60 = 20.94)."""
 
 
 @dataclasses.dataclass(frozen=True, slots=True)
 class SabertoothConfig:
-    """How wheel commands become the two R/C pulse widths of the Sabertooth 2x10."""
+    """How wheel commands become the two R/C pulse widths of the Sabertooth 2x10.
+
+    The keys and defaults are those of the emulator's vehicle file (hil_emulator sabertooth.py),
+    so one set of numbers describes the same wiring on both sides of the wire.
+    """
 
     mode: str = _key("independent", choices=("independent", "mixed"))
     """DIP-switch mode: ``independent`` (S1 motor 1, S2 motor 2) or ``mixed`` (S1 throttle,
-    S2 turning)."""
-    left_input: str = _key("S1", choices=("S1", "S2"))
-    """Independent mode: the input whose motor drives the LEFT side (the other drives the right)."""
-    invert_s1: bool = _key(False)
-    """Reverse the sense of S1: false = a pulse above idle drives forward (or turns left, mixed)."""
-    invert_s2: bool = _key(False)
-    """Reverse the sense of S2 (the same meaning as ``invert_s1``)."""
+    S2 steering; motor 1 = throttle + steering, motor 2 = throttle − steering)."""
+    motor1_side: str = _key("left", choices=("left", "right"))
+    """The side of the vehicle motor 1 drives; motor 2 drives the other."""
+    invert_motor1: bool = _key(True)
+    """Motor 1 wired reversed: a pulse below idle drives it forward (the thesis robot: true)."""
+    invert_motor2: bool = _key(True)
+    """Motor 2 wired reversed (the thesis robot: true)."""
     idle_us: int = _key(1500, 1400, 1600)
     """Pulse width that holds the motors still, µs (nominal 1500)."""
     full_speed_us: int = _key(500, 50, 500)
     """Pulse offset from idle at full speed, µs: full speed is idle ± this (1000/2000 µs)."""
-    deadband_us: int = _key(20, 0, 200)
-    """Offsets from idle smaller than this are sent as idle, µs."""
+    deadband_us: int = _key(25, 0, 200)
+    """Half-width of the driver's idle band around idle, µs (commands start at its edge)."""
 
 
 @dataclasses.dataclass(frozen=True, slots=True)

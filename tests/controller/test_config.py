@@ -33,7 +33,7 @@ def test_none_and_empty_file_give_the_defaults(tmp_path):
     assert cfg.link.stale_limit_s == 0.5
     assert cfg.vehicle.wheel_radius_m == 0.06
     assert cfg.vehicle.half_track_m == 0.20
-    assert cfg.vehicle.counts_per_rev == 1320
+    assert cfg.vehicle.counts_per_rev == 3200
     assert cfg.vehicle.max_wheel_speed_radps == pytest.approx(200 * 2 * 3.14159265 / 60, 1e-3)
     assert cfg.gpio.enabled is False
 
@@ -47,7 +47,7 @@ half_track_m = 1
 counts_per_rev = 2048
 [sabertooth]
 mode = "mixed"
-invert_s2 = true
+invert_motor2 = false
 [estimator]
 compass_offset_deg = -7.5
 """))
@@ -56,7 +56,7 @@ compass_offset_deg = -7.5
     assert isinstance(cfg.vehicle.half_track_m, float)
     assert cfg.vehicle.counts_per_rev == 2048
     assert cfg.sabertooth.mode == "mixed"
-    assert cfg.sabertooth.invert_s2 is True
+    assert cfg.sabertooth.invert_motor2 is False
     assert cfg.estimator.compass_offset_deg == -7.5
     assert cfg.link.baud == 115200  # untouched keys keep their defaults
 
@@ -119,8 +119,8 @@ def test_bad_type_names_file_key_and_value(tmp_path):
 def test_bool_is_not_an_integer_and_float_is_not_an_integer(tmp_path):
     err = error_of(tmp_path, "[link]\nbaud = true\n")
     assert str(err).endswith("link.baud: expected an integer, got a boolean True")
-    err = error_of(tmp_path, "[vehicle]\ncounts_per_rev = 1320.5\n")
-    assert str(err).endswith("vehicle.counts_per_rev: expected an integer, got a number 1320.5")
+    err = error_of(tmp_path, "[vehicle]\ncounts_per_rev = 3200.5\n")
+    assert str(err).endswith("vehicle.counts_per_rev: expected an integer, got a number 3200.5")
     err = error_of(tmp_path, "[gpio]\nenabled = 1\n")
     assert str(err).endswith("gpio.enabled: expected true or false, got an integer 1")
 
