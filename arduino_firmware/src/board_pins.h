@@ -1,0 +1,59 @@
+// Pin assignment per board (the wiring tables in README.md). Encoder A channels sit on
+// external-interrupt pins; the Sabertooth outputs are Timer1's compare pins OC1A/OC1B; the echo
+// lines share one pin-change interrupt group so one ISR times them.
+#pragma once
+
+#include <avr/io.h>
+
+#if defined(__AVR_ATmega2560__)
+
+// Arduino Mega 2560 (primary board).
+#define UGV_BOARD_NAME "mega2560"
+constexpr uint8_t PIN_S1 = 11;  // OC1A, PB5
+constexpr uint8_t PIN_S2 = 12;  // OC1B, PB6
+// Encoders: the Mega has external interrupts to spare, so all four channels use them.
+constexpr uint8_t PIN_ENC_LEFT_A = 2;    // INT4
+constexpr uint8_t PIN_ENC_LEFT_B = 3;    // INT5
+constexpr uint8_t PIN_ENC_RIGHT_A = 18;  // INT3
+constexpr uint8_t PIN_ENC_RIGHT_B = 19;  // INT2
+#define UGV_ENC_B_ON_PCINT 0
+// Rangers: triggers on plain outputs, echoes on A8..A10 = PK0..PK2 (PCINT16..18, PCINT2_vect).
+constexpr uint8_t PIN_TRIG[3] = {22, 23, 24};
+constexpr uint8_t PIN_ECHO[3] = {62, 63, 64};  // A8, A9, A10
+#define UGV_ECHO_PCINT_VECT PCINT2_vect
+#define UGV_ECHO_PCMSK PCMSK2
+#define UGV_ECHO_PCIE PCIE2
+constexpr uint8_t ECHO_PCINT_BIT[3] = {0, 1, 2};  // bit in PCMSK2 = bit in PINK
+#define UGV_ECHO_PIN_REG PINK
+// Compass: SDA = D20, SCL = D21 (the TWI pins).
+
+#elif defined(__AVR_ATmega328P__)
+
+// Arduino Uno.
+#define UGV_BOARD_NAME "uno"
+constexpr uint8_t PIN_S1 = 9;   // OC1A, PB1
+constexpr uint8_t PIN_S2 = 10;  // OC1B, PB2
+// Encoders: A channels on the only two external interrupts, B channels on pin change
+// (D4, D5 = PD4, PD5, PCINT20/21, PCINT2_vect).
+constexpr uint8_t PIN_ENC_LEFT_A = 2;   // INT0
+constexpr uint8_t PIN_ENC_RIGHT_A = 3;  // INT1
+constexpr uint8_t PIN_ENC_LEFT_B = 4;   // PCINT20
+constexpr uint8_t PIN_ENC_RIGHT_B = 5;  // PCINT21
+#define UGV_ENC_B_ON_PCINT 1
+#define UGV_ENC_PCINT_VECT PCINT2_vect
+#define UGV_ENC_PCMSK PCMSK2
+#define UGV_ENC_PCIE PCIE2
+#define UGV_ENC_PCMSK_BITS (_BV(PCINT20) | _BV(PCINT21))
+// Rangers: triggers D6, D7, D8; echoes A0..A2 = PC0..PC2 (PCINT8..10, PCINT1_vect).
+constexpr uint8_t PIN_TRIG[3] = {6, 7, 8};
+constexpr uint8_t PIN_ECHO[3] = {14, 15, 16};  // A0, A1, A2
+#define UGV_ECHO_PCINT_VECT PCINT1_vect
+#define UGV_ECHO_PCMSK PCMSK1
+#define UGV_ECHO_PCIE PCIE1
+constexpr uint8_t ECHO_PCINT_BIT[3] = {0, 1, 2};  // bit in PCMSK1 = bit in PINC
+#define UGV_ECHO_PIN_REG PINC
+// Compass: SDA = A4, SCL = A5 (the TWI pins).
+
+#else
+#error "board_pins.h: only the ATmega2560 (Mega) and ATmega328P (Uno) are wired"
+#endif

@@ -1,0 +1,82 @@
+#include "ranger_logic.h"
+
+namespace rangers {
+
+void Sweep::begin(uint32_t now_us, uint16_t max_range_mm, bool median) {
+    *this = Sweep();
+    if (!set_max_range_mm(max_range_mm)) max_range_mm_ = MAX_MM;
+    median_ = median;
+    last_ping_us_ = now_us - PING_INTERVAL_US;  // first ping (left) at once
+}
+
+bool Sweep::set_max_range_mm(uint16_t mm) {
+    if (mm < MAX_RANGE_LO_MM || mm > MAX_MM) return false;
+    max_range_mm_ = mm;
+    return true;
+}
+
+bool Sweep::start(uint32_t now_us, bool echo_high) {
+    if (state_ != State::Idle) finish(NO_ECHO);  // cannot happen with the bounds above
+    // Keep the 30 ms grid; if a pass came very late, restart the grid from now.
+    last_ping_us_ += PING_INTERVAL_US;
+    if (now_us - last_ping_us_ >= PING_INTERVAL_US) last_ping_us_ = now_us;
+    active_ = next_;
+    next_ = static_cast<uint8_t>((next_ + 1) % COUNT);
+    if (echo_high) {
+        fault_[active_] = true;
+        finish(NO_ECHO);
+        return false;
+    }
+    fault_[active_] = false;
+    state_ = State::WaitRise;
+    rise_us_ = now_us;  // start of the rise window until the echo rises
+    return true;
+}
+
+void Sweep::poll(uint32_t now_us, const Echo& echo) {
+    if (state_ == State::WaitRise) {
+        if (echo.rose) {
+            state_ = State::WaitFall;
+            rise_us_ = echo.rise_us;
+        } else if (now_us - rise_us_ > RISE_TIMEOUT_US) {
+            finish(NO_ECHO);
+            return;
+        }
+    }
+    if (state_ == State::WaitFall) {
+        const uint32_t limit_us = echo_us_for_mm(max_range_mm_);
+        if (echo.fell) {
+            const uint32_t width_us = echo.fall_us - rise_us_;
+            if (width_us > limit_us) {
+                finish(NO_ECHO);
+            } else {
+                const uint32_t mm = mm_for_echo_us(width_us);
+                finish(static_cast<uint16_t>(mm < MIN_MM ? MIN_MM : mm));
+            }
+        } else if (now_us - rise_us_ > limit_us) {
+            finish(NO_ECHO);  // beyond the maximum range: stop waiting
+        }
+    }
+}
+
+void Sweep::finish(uint16_t mm) {
+    if (mm > max_range_mm_) mm = NO_ECHO;
+    uint16_t* h = history_[active_];
+    h[2] = h[1];
+    h[1] = h[0];
+    h[0] = mm;
+    if (samples_[active_] < 3) ++samples_[active_];
+    state_ = State::Idle;
+}
+
+uint16_t Sweep::reading_mm(uint8_t i) const {
+    if (fault_[i]) return NO_ECHO;
+    const uint16_t* h = history_[i];
+    if (!median_ || samples_[i] < 3) return h[0];
+    // No echo (0) sorts above every distance.
+    uint32_t a = h[0] ? h[0] : 0x10000u, b = h[1] ? h[1] : 0x10000u, c = h[2] ? h[2] : 0x10000u;
+    uint32_t m = a > b ? (b > c ? b : (a > c ? c : a)) : (a > c ? a : (b > c ? c : b));
+    return m > 0xFFFFu ? NO_ECHO : static_cast<uint16_t>(m);
+}
+
+}  // namespace rangers
