@@ -135,13 +135,15 @@ class FieldLog:
 
         ``header`` holds the caller's fields (config, versions, goal, ...); ``start_time`` is a
         Unix time in s (default: now), which names the file. Raises ValueError for a header
-        using a reserved key or a non-positive ``max_bytes``, OSError if the file cannot be made.
+        using a reserved key or a non-positive ``max_bytes``, TypeError for a header value that
+        cannot be logged, OSError if the file cannot be made.
         """
         if max_bytes <= 0:
             raise ValueError(f"max_bytes must be positive, got {max_bytes}")
         clash = [key for key in _HEADER_KEYS if key in header]
         if clash:
             raise ValueError(f"header keys reserved by the log format: {', '.join(clash)}")
+        header = plain(header, "header")  # a TypeError now, before any file exists
         start = time.time() if start_time is None else start_time
         base = run_name(start)
         log_dir = Path(log_dir)

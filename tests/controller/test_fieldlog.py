@@ -251,6 +251,9 @@ def test_misuse_is_a_clear_error(tmp_path):
         FieldLog.create(tmp_path, {"kind": "x", "run": "y"})
     with pytest.raises(ValueError, match="max_bytes must be positive"):
         FieldLog.create(tmp_path, {}, max_bytes=0)
+    with pytest.raises(TypeError, match=r"header\.engine: cannot log"):
+        FieldLog.create(tmp_path, {"engine": object()})
+    assert list(tmp_path.iterdir()) == []
     log = make_log(tmp_path, cycles=0)
     with pytest.raises(ValueError, match="direction must be 'rx' or 'tx'"):
         log.raw("up", b"x", 0.0)
