@@ -6,7 +6,7 @@ the ratio of the medians. scikit-fuzzy's universes are sampled on
 ``pi_controller.fuzzy.skfuzzy_reference.DEFAULT_STEPS`` (0.05 m, 5 deg, 0.1 rad/s), the
 grid on which its outputs stay within 2e-3 rad/s of the exact ones.
 
-    .venv/bin/python bench/bench_fuzzy.py [--rulebase simulation] [--cycles 20000]
+    .venv/bin/python bench/bench_fuzzy.py [--rulebase NAME_OR_PATH]... [--cycles 20000]
 """
 
 from __future__ import annotations
@@ -50,16 +50,25 @@ def summary(samples: list[float]) -> tuple[float, float]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark and print the table; returns 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rulebase", default="simulation", help="shipped name or path")
+    parser.add_argument(
+        "--rulebase",
+        action="append",
+        help="shipped name or path (repeatable; default: simulation and vehicle)",
+    )
     parser.add_argument("--cycles", type=int, default=20000, help="cycles for our engine")
     parser.add_argument("--skfuzzy-cycles", type=int, default=300, help="cycles for skfuzzy")
     parser.add_argument("--seed", type=int, default=2024)
     args = parser.parse_args(argv)
+    for source in args.rulebase or ["simulation", "vehicle"]:
+        bench(source, args.cycles, args.skfuzzy_cycles, args.seed)
+    return 0
 
-    rb = load_rulebase(args.rulebase)
+
+def bench(source: str, n_ours: int, n_sk: int, seed: int) -> None:
+    """Time OA + TR of rule base ``source`` for both engines and print the table."""
+    rb = load_rulebase(source)
     oa, tr = rb.system("oa"), rb.system("tr")
-    rng = random.Random(args.seed)
-    n_ours, n_sk = args.cycles, args.skfuzzy_cycles
+    rng = random.Random(seed)
     oa_in, tr_in = random_inputs(oa, rng, n_ours), random_inputs(tr, rng, n_ours)
     for a, b in zip(oa_in[:1000], tr_in[:1000], strict=True):  # warm up
         oa.infer(a)
@@ -89,8 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         median, p99 = summary(samples)
         print(f"{label:<28}{median:>10.1f}{p99:>10.1f}{count:>9}")
     ratio = summary(sk)[0] / summary(ours)[0]
-    print(f"ratio of medians (scikit-fuzzy / ours), OA + TR: {ratio:.0f}x")
-    return 0
+    print(f"ratio of medians (scikit-fuzzy / ours), OA + TR: {ratio:.0f}x\n")
 
 
 if __name__ == "__main__":

@@ -145,6 +145,7 @@ class FuzzyEngine:
                 elif x > high:
                     x = high
                 clipped.append(x)
+                # membership.trapezoid, inlined: a call per set costs more than its arithmetic
                 for a, b, c, d in sets:
                     if x < a or x > d:
                         degrees.append(0.0)
