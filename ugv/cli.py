@@ -7,21 +7,16 @@ emulator and `ugv emulate` does not load the controller.
 import argparse
 import importlib
 import sys
-from importlib.metadata import PackageNotFoundError, version
 
 from pi_controller.errors import UGVError
+from pi_controller.version import package_version
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "monitor": ("pi_controller.monitor", "print the messages on a serial link"),
+    "emulate": ("hil_emulator.cli", "impersonate the Arduino on a pseudo-terminal"),
+    "run": ("pi_controller.run", "drive the vehicle to its goal over the serial link"),
+    "sim": ("ugv.sim", "run a scenario: emulator and controller on a pseudo-terminal"),
 }
-
-
-def package_version() -> str:
-    """The installed version of the stack."""
-    try:
-        return version("ugv-stack")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,58 @@
+"""`ugv emulate SCENARIO`: impersonate the vehicle's Arduino on a pseudo-terminal."""
+
+import argparse
+import dataclasses
+import json
+import math
+import signal
+import sys
+
+from hil_emulator.emulator import SPEEDS, Emulator
+from hil_emulator.faults import FaultError, FaultPlan
+from hil_emulator.pty_port import DEFAULT_LINK
+from hil_emulator.scenario import ScenarioError, load_scenario
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="ugv emulate", description=__doc__,
+        epilog="Faults (repeat --fault): drop=P flip=P garbage=P latency=S jitter=S "
+               "(add -tx or -rx for one direction), ranger-stuck=SIDE@T0[-T1], "
+               "ranger-noecho=SIDE@T0[-T1], compass@T0[-T1], encoder-stuck=SIDE@T0[-T1], "
+               "vanish=SECONDS@T, reset@T. See hil_emulator/faults.py.")
+    parser.add_argument("scenario", help="scenario name (e.g. lab) or path to a .toml file")
+    parser.add_argument("--link", default=DEFAULT_LINK,
+                        help=f"path of the device symlink to create (default {DEFAULT_LINK})")
+    parser.add_argument("--speed", choices=SPEEDS, default="realtime")
+    parser.add_argument("--seed", type=int, help="override the scenario's seed")
+    parser.add_argument("--baud", type=int, default=115200)
+    parser.add_argument("--boot-delay", type=float, default=1.0, metavar="S",
+                        help="seconds from port open to hello (the bootloader), default 1.0")
+    parser.add_argument("--fault", action="append", default=[], metavar="FAULT")
+    parser.add_argument("--trace", metavar="FILE", help="write the ground-truth trace here")
+    parser.add_argument("--until", type=float, default=math.inf, metavar="S",
+                        help="stop after this many simulated seconds (default: until stopped)")
+    return parser
+
+
+def main(argv: list[str]) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.seed is not None:
+            scenario = dataclasses.replace(scenario, seed=args.seed)
+        faults = FaultPlan.parse(args.fault)
+    except (ScenarioError, FaultError) as error:
+        print(f"ugv: error: {error}", file=sys.stderr)
+        return 1
+    emulator = Emulator(scenario, speed=args.speed, link=args.link, faults=faults,
+                        trace_path=args.trace, baud=args.baud, boot_delay_s=args.boot_delay,
+                        until_s=args.until)
+    signal.signal(signal.SIGTERM, lambda *_: emulator.stop())
+    signal.signal(signal.SIGINT, lambda *_: emulator.stop())
+    print(emulator.path, flush=True)
+    print(f"emulating {scenario.name} on {emulator.path} -> {emulator.port.slave_name}, "
+          f"{args.speed} speed", file=sys.stderr, flush=True)
+    summary = emulator.run()
+    print(json.dumps(summary, sort_keys=True), file=sys.stderr)
+    return 0

@@ -1,0 +1,251 @@
+"""The firmware's behaviour on the wire, exactly as protocol/SPEC.md specifies, in simulated time.
+
+Sans-IO: the emulator hands it received bytes with their arrival time and asks it for the lines
+it sends; it drives the Plant (pulse widths in, sensor readings out). What it does:
+hello after the boot delay and on every V; a sensor frame every 20 ms, sampled after the physics
+step it belongs to; M and X applied; the 250 ms failsafe (both channels idle, FAILSAFE flag,
+E,FAILSAFE events on both edges); pings; C commands (CAL, MAXRANGE, MEDIAN); bad lines counted,
+RX_ERROR set in the next frame and E,RXERR at most once a second.
+"""
+
+from dataclasses import dataclass
+
+from protocol import (
+    MESSAGE_SET_HASH,
+    PROTOCOL_VERSION,
+    Command,
+    Event,
+    Hello,
+    HostHello,
+    Motor,
+    Ping,
+    Pong,
+    SensorFrame,
+    Status,
+    Stop,
+    StreamDecoder,
+    encode,
+    types_sent_by,
+)
+from protocol.messages import PULSE_IDLE_US, SEQ_MODULO, Sender
+
+FIRMWARE_NAME = "ugv-fw"
+FIRMWARE_VERSION = "1.0.0"
+FRAME_PERIOD_S = 0.020
+FAILSAFE_TIMEOUT_S = 0.250
+RXERR_REPORT_PERIOD_S = 1.0
+MAXRANGE_LIMITS_MM = (200, 4000)
+
+
+@dataclass
+class FirmwareCounters:
+    """What the firmware counted, for the trace."""
+
+    frames: int = 0
+    commands: int = 0
+    failsafe_entries: int = 0
+    boots: int = 0
+
+
+class FirmwareModel:
+    """The Arduino sketch as seen from the cable, driving ``plant`` (a hil_emulator Plant)."""
+
+    def __init__(self, plant, boot_delay_s: float = 1.0, boot_count: int = 0) -> None:
+        self.plant = plant
+        self.boot_delay_s = boot_delay_s
+        self.boot_count = boot_count
+        self.counters = FirmwareCounters()
+        self.running = False
+        self.last_frame_seq: int | None = None
+        self._next_frame_s = float("inf")
+        self._boot_at_s = float("inf")
+
+    # -- power and reset ---------------------------------------------------------------------
+
+    def reset(self, t_s: float, watchdog: bool = False) -> None:
+        """The board resets at ``t_s`` (port opened, power, watchdog): idle now, hello later."""
+        self.plant.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
+        self.running = False
+        self.boot_count = (self.boot_count + 1) % 65536
+        self.counters.boots += 1
+        self._boot_at_s = t_s + self.boot_delay_s
+        self._next_frame_s = float("inf")
+        self._seq = 0
+        self._epoch_s = t_s
+        self._reader = StreamDecoder(accept=types_sent_by(Sender.HOST))
+        self._last_command_s = t_s
+        self._failsafe = True
+        self._watchdog = watchdog
+        self._calibrating = False
+        self._rx_bad_reported = 0
+        self._rx_bad_in_frame = 0
+        self._next_rxerr_s = t_s
+        self.max_range_mm = MAXRANGE_LIMITS_MM[1]
+        self.median = False
+
+    def power_off(self) -> None:
+        """USB unplugged: the board stops, the Sabertooth sees no pulses and idles."""
+        self.plant.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
+        self.running = False
+        self._boot_at_s = float("inf")
+        self._next_frame_s = float("inf")
+
+    @property
+    def failsafe(self) -> bool:
+        """True while both channels are held idle for lack of commands."""
+        return self.running and self._failsafe
+
+    @property
+    def rx_counters(self) -> dict[str, int]:
+        """The firmware's receive counters by reason (empty before the first boot)."""
+        return dict(self._reader.counters) if hasattr(self, "_reader") else {}
+
+    # -- scheduling ----------------------------------------------------------------------------
+
+    def next_event_s(self) -> float:
+        """Simulated time of the next thing the firmware does by itself."""
+        if not self.running:
+            return self._boot_at_s
+        deadline = self._last_command_s + FAILSAFE_TIMEOUT_S
+        return min(self._next_frame_s, deadline) if not self._failsafe else self._next_frame_s
+
+    def run_until(self, t_s: float) -> list[bytes]:
+        """Do what is due at ``t_s`` (boot, failsafe, frame); return the lines sent, in order."""
+        out: list[bytes] = []
+        if not self.running and t_s >= self._boot_at_s:
+            self.running = True
+            self._next_frame_s = t_s
+            out.append(self._hello())
+            if self._watchdog:
+                out.append(self._event("WDT", 1))
+        if not self.running:
+            return out
+        if not self._failsafe and t_s >= self._last_command_s + FAILSAFE_TIMEOUT_S:
+            self._failsafe = True
+            self.counters.failsafe_entries += 1
+            self.plant.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
+            out.append(self._event("FAILSAFE", 1))
+        if t_s >= self._next_frame_s:
+            out.append(self._frame(t_s))
+            self._next_frame_s += FRAME_PERIOD_S
+            out += self._report_rx_errors(t_s)
+        return out
+
+    # -- receiving -------------------------------------------------------------------------------
+
+    def receive(self, data: bytes, t_s: float) -> list[bytes]:
+        """Bytes from the host that arrived by ``t_s``; return the lines sent in answer."""
+        if not self.running:
+            return []
+        out: list[bytes] = []
+        bad_before = self._reader.bad_lines
+        for received in self._reader.feed(data):
+            if received.message is not None:
+                out += self._handle(received.message, t_s)
+        self._rx_bad_in_frame += self._reader.bad_lines - bad_before
+        return out
+
+    def _handle(self, msg, t_s: float) -> list[bytes]:
+        if isinstance(msg, Motor | Stop):
+            self.counters.commands += 1
+            self._last_command_s = t_s
+            if isinstance(msg, Motor):
+                self.plant.set_pulses(msg.s1_us, msg.s2_us)
+            else:
+                self.plant.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
+            if self._failsafe:
+                self._failsafe = False
+                return [self._event("FAILSAFE", 0)]
+            return []
+        if isinstance(msg, Ping):
+            return [self._send(Pong(self._seq, msg.token, self._millis(t_s)))]
+        if isinstance(msg, HostHello):
+            return [self._hello()]
+        if isinstance(msg, Command):
+            return [self._command(msg.key, msg.value)]
+        return []
+
+    def _command(self, key: str, value: int) -> bytes:
+        if key == "CAL":
+            if not 1 <= value <= 4:
+                return self._event("BADVAL", value)
+            self._calibrating = value < 4
+            self.plant.calibrate_compass(value)
+            return self._event("CAL", value)
+        if key == "MAXRANGE":
+            lo, hi = MAXRANGE_LIMITS_MM
+            if not lo <= value <= hi:
+                return self._event("BADVAL", value)
+            self.max_range_mm = value
+            return self._event("SET", value)
+        if key == "MEDIAN":
+            if value not in (0, 1):
+                return self._event("BADVAL", value)
+            self.median = bool(value)
+            return self._event("SET", value)
+        return self._event("BADKEY", value)
+
+    # -- sending ---------------------------------------------------------------------------------
+
+    def _frame(self, t_s: float) -> bytes:
+        readings = self.plant.sensors()
+        flags = Status(0)
+        if self._failsafe:
+            flags |= Status.FAILSAFE
+        if readings.heading_decideg is None:
+            flags |= Status.COMPASS_FAULT
+        if self._rx_bad_in_frame:
+            flags |= Status.RX_ERROR
+        if self._watchdog:
+            flags |= Status.WATCHDOG_RESET
+        if self._calibrating:
+            flags |= Status.CALIBRATING
+        self._rx_bad_in_frame = 0
+        self.counters.frames += 1
+        return self._send(
+            SensorFrame(
+                self._seq,
+                self._millis(t_s),
+                self._limit(readings.left_mm),
+                self._limit(readings.front_mm),
+                self._limit(readings.right_mm),
+                readings.heading_decideg,
+                readings.enc_left,
+                readings.enc_right,
+                int(flags),
+            )
+        )
+
+    def _limit(self, distance_mm: int | None) -> int | None:
+        """The firmware's echo wait ends at its maximum range: farther echoes are no echo."""
+        return None if distance_mm is None or distance_mm > self.max_range_mm else distance_mm
+
+    def _report_rx_errors(self, t_s: float) -> list[bytes]:
+        total = self._reader.bad_lines
+        if total == self._rx_bad_reported or t_s < self._next_rxerr_s:
+            return []
+        self._rx_bad_reported = total
+        self._next_rxerr_s = t_s + RXERR_REPORT_PERIOD_S
+        return [self._event("RXERR", total)]
+
+    def _hello(self) -> bytes:
+        return self._send(
+            Hello(
+                self._seq,
+                FIRMWARE_NAME,
+                FIRMWARE_VERSION,
+                PROTOCOL_VERSION,
+                MESSAGE_SET_HASH,
+                self.boot_count,
+            )
+        )
+
+    def _event(self, code: str, value: int) -> bytes:
+        return self._send(Event(self._seq, code, value))
+
+    def _send(self, msg) -> bytes:
+        self._seq = (self._seq + 1) % SEQ_MODULO
+        return encode(msg)
+
+    def _millis(self, t_s: float) -> int:
+        return round((t_s - self._epoch_s) * 1000.0) % 2**32

@@ -1,0 +1,141 @@
+"""Fuzzy navigation (THESIS.md §3): obstacle avoidance (OA-FIS) and target reaching (TR-FIS).
+
+Two navigators share everything but how they combine the two controllers:
+
+- ``switch`` (the thesis): the obstacle flag OS is set when any of the three distances is
+  inside the threshold; then the OA-FIS drives the wheels, else the TR-FIS.
+- ``blend`` (the thesis' future work, fewer jerks): the wheel commands are
+  ``w·OA + (1 − w)·TR`` with w rising smoothly (smoothstep) from 0 at 1.5× the threshold to 1
+  at 0.5× the threshold of the nearest distance.
+
+Both follow a list of waypoints, stop at the last one within the goal tolerance, stop and wait
+when boxed in (all three distances inside half the threshold) and resume when the way clears,
+and give up after the time limit. Inputs are in the body frame (distances from the rangers,
+metres; "no echo" is the ranger's maximum range) and the world frame (pose, goal). Outputs
+are right/left wheel speeds in rad/s, forward positive. Rule bases whose outputs are pulse
+widths (unit "us", 1000 µs forward fast … 2000 µs back fast, THESIS §5) are converted to
+wheel speeds with the same calibration the mapping uses, so one path serves both.
+"""
+
+import math
+from dataclasses import dataclass
+
+from pi_controller.estimator import Pose, wrap_angle
+from pi_controller.fuzzy import FuzzyEngine, RuleBaseSet
+
+NO_ECHO_M = 4.0
+"""Distance fed to the OA-FIS for a ranger without echo (its maximum range), metres."""
+
+KINDS = ("switch", "blend")
+
+
+@dataclass(frozen=True, slots=True)
+class NavigatorParams:
+    """Settings of a navigator (units in the names)."""
+
+    kind: str = "switch"
+    obstacle_threshold_m: float = 0.5
+    goal_tolerance_m: float = 0.2
+    time_limit_s: float = 300.0
+    boxed_in_wait_s: float = 1.0
+    max_wheel_speed_radps: float = 20.94
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """What the navigator decided for one frame."""
+
+    wr_radps: float           # right wheel speed command, rad/s, forward positive
+    wl_radps: float           # left wheel speed command
+    mode: str                 # "tr", "oa", "blend", "boxed", "goal", "gave_up"
+    oa: tuple[float, float]   # OA-FIS wheel speeds (right, left), rad/s
+    tr: tuple[float, float]   # TR-FIS wheel speeds (right, left), rad/s
+    oa_weight: float          # share of the OA-FIS in the command, 0..1
+    waypoint: int             # index of the waypoint being driven to
+    goal_distance_m: float    # distance to that waypoint
+    angle_deg: float          # AD: heading − bearing to the waypoint, degrees, (−180, 180]
+
+    @property
+    def finished(self) -> bool:
+        """True once the run is over (goal reached or given up)."""
+        return self.mode in ("goal", "gave_up")
+
+
+def smoothstep(x: float) -> float:
+    """3x² − 2x³ on [0, 1], clipped outside: a ramp with zero slope at both ends."""
+    x = min(1.0, max(0.0, x))
+    return x * x * (3.0 - 2.0 * x)
+
+
+class Navigator:
+    """One run's navigation state: the waypoint being driven to, the boxed-in wait, the clock."""
+
+    def __init__(self, rules: RuleBaseSet, waypoints: list[tuple[float, float]],
+                 params: NavigatorParams) -> None:
+        if params.kind not in KINDS:
+            raise ValueError(f"navigator kind {params.kind!r} is not one of {', '.join(KINDS)}")
+        if not waypoints:
+            raise ValueError("a navigator needs at least one waypoint")
+        self.params = params
+        self.waypoints = list(waypoints)
+        self.oa: FuzzyEngine = rules.system("oa")
+        self.tr: FuzzyEngine = rules.system("tr")
+        self._oa_scale = self._output_scale(self.oa)
+        self._tr_scale = self._output_scale(self.tr)
+        self._tr_has_distance = len(self.tr.input_names) > 1
+        self.index = 0
+        self._start_s: float | None = None
+        self._done: str | None = None
+
+    def _output_scale(self, engine: FuzzyEngine) -> tuple[float, float]:
+        """(offset, gain) turning the engine's output unit into rad/s."""
+        unit = engine.spec.outputs[0].unit
+        if unit == "rad/s":
+            return 0.0, 1.0
+        if unit == "us":
+            return 1500.0, -self.params.max_wheel_speed_radps / 500.0
+        raise ValueError(f"rule base output unit {unit!r} is neither rad/s nor us")
+
+    def step(self, t_s: float, pose: Pose, left_m: float, front_m: float,
+             right_m: float) -> Decision:
+        """Decide the wheel speeds for one frame at controller time ``t_s`` (seconds)."""
+        p = self.params
+        if self._start_s is None:
+            self._start_s = t_s
+        goal_x, goal_y = self.waypoints[self.index]
+        distance = math.hypot(goal_x - pose.x_m, goal_y - pose.y_m)
+        while distance < p.goal_tolerance_m and self.index < len(self.waypoints) - 1:
+            self.index += 1
+            goal_x, goal_y = self.waypoints[self.index]
+            distance = math.hypot(goal_x - pose.x_m, goal_y - pose.y_m)
+        bearing = math.atan2(goal_y - pose.y_m, goal_x - pose.x_m)
+        angle_deg = math.degrees(wrap_angle(pose.theta_rad - bearing))
+        if self._done is None and distance < p.goal_tolerance_m:
+            self._done = "goal"
+        elif self._done is None and t_s - self._start_s > p.time_limit_s:
+            self._done = "gave_up"
+        tr_inputs = (angle_deg, distance) if self._tr_has_distance else (angle_deg,)
+        oa = self._wheels(self.oa.infer((front_m, right_m, left_m)), self._oa_scale)
+        tr = self._wheels(self.tr.infer(tr_inputs), self._tr_scale)
+        nearest = min(left_m, front_m, right_m)
+        threshold = p.obstacle_threshold_m
+        if p.kind == "switch":
+            weight = 1.0 if nearest < threshold else 0.0
+            mode = "oa" if weight else "tr"
+        else:
+            weight = smoothstep((1.5 * threshold - nearest) / threshold)
+            mode = "oa" if weight == 1.0 else "tr" if weight == 0.0 else "blend"
+        if self._done is not None:
+            mode, weight, wheels = self._done, weight, (0.0, 0.0)
+        elif max(left_m, front_m, right_m) < 0.5 * threshold:
+            mode, wheels = "boxed", (0.0, 0.0)
+        else:
+            wheels = (weight * oa[0] + (1.0 - weight) * tr[0],
+                      weight * oa[1] + (1.0 - weight) * tr[1])
+        return Decision(wheels[0], wheels[1], mode, oa, tr, weight, self.index, distance,
+                        angle_deg)
+
+    @staticmethod
+    def _wheels(outputs: tuple[float, ...], scale: tuple[float, float]) -> tuple[float, float]:
+        offset, gain = scale
+        return (outputs[0] - offset) * gain, (outputs[1] - offset) * gain

@@ -1,0 +1,132 @@
+"""`ugv run`: the controller the systemd service runs — drive to the goal over the serial link."""
+
+import argparse
+import dataclasses
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+from pi_controller.config import Config, load_config
+from pi_controller.controller import Controller
+from pi_controller.core import ControlCore, Cycle
+from pi_controller.errors import UGVError
+from pi_controller.estimator import Pose
+from pi_controller.fieldlog import FieldLog
+from pi_controller.link import Link
+from pi_controller.navigator import KINDS
+from pi_controller.version import package_version
+
+
+class UsageError(UGVError):
+    """A command-line value that cannot be used."""
+
+
+def parse_point(text: str) -> tuple[float, float]:
+    """``"X,Y"`` in metres → (x, y)."""
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"{text!r} is not X,Y in metres (e.g. 15,15)") from None
+    return x, y
+
+
+def read_waypoints(path: str) -> list[tuple[float, float]]:
+    """A waypoint file: one ``X,Y`` (metres, world frame) per line, ``#`` comments."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError as error:
+        raise UsageError(f"cannot read waypoints {path}: {error.strerror}") from None
+    points = []
+    for number, line in enumerate(lines, start=1):
+        line = line.split("#", 1)[0].strip()
+        if line:
+            try:
+                points.append(parse_point(line))
+            except UsageError as error:
+                raise UsageError(f"{path}:{number}: {error}") from None
+    if not points:
+        raise UsageError(f"{path}: no waypoints in the file")
+    return points
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ugv run", description=__doc__)
+    parser.add_argument("--port", help="device path or pyserial URL (default: the config's)")
+    parser.add_argument("--config", help="TOML config file (default: built-in defaults)")
+    target = parser.add_mutually_exclusive_group(required=True)
+    target.add_argument("--goal", help="X,Y of the goal, metres, world frame")
+    target.add_argument("--waypoints", help="file of X,Y waypoints, one per line")
+    parser.add_argument("--start", default="0,0,0",
+                        help="start pose X,Y,HEADING (m, m, degrees CCW from +x), default 0,0,0")
+    parser.add_argument("--navigator", choices=KINDS, help="override the config's navigator")
+    parser.add_argument("--log-dir", help="override the config's log directory")
+    parser.add_argument("--quiet", action="store_true", help="no progress line")
+    return parser
+
+
+def effective_config(args: argparse.Namespace) -> Config:
+    """The config file with the command line's overrides applied."""
+    config = load_config(args.config)
+    if args.port:
+        config = dataclasses.replace(config, link=dataclasses.replace(config.link, port=args.port))
+    if args.navigator:
+        config = dataclasses.replace(
+            config, navigator=dataclasses.replace(config.navigator, kind=args.navigator))
+    if args.log_dir:
+        config = dataclasses.replace(config, log=dataclasses.replace(config.log, dir=args.log_dir))
+    return config
+
+
+def start_pose(text: str) -> Pose:
+    """``"X,Y,HEADING_DEG"`` → Pose."""
+    try:
+        x, y, heading = (float(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"--start {text!r} is not X,Y,HEADING_DEG") from None
+    return Pose(x, y, math.radians(heading))
+
+
+class Progress:
+    """A progress line on stderr, at most twice a second."""
+
+    def __init__(self) -> None:
+        self._next = 0.0
+
+    def __call__(self, cycle: Cycle) -> None:
+        now = time.monotonic()
+        if now < self._next:
+            return
+        self._next = now + 0.5
+        d = cycle.decision
+        print(f"\rt {cycle.t_s:7.2f} s  pose ({cycle.pose.x_m:6.2f}, {cycle.pose.y_m:6.2f})  "
+              f"goal {d.goal_distance_m:6.2f} m  wp {d.waypoint}  mode {d.mode:6s}",
+              end="", file=sys.stderr, flush=True)
+
+
+def main(argv: list[str]) -> int:
+    args = build_parser().parse_args(argv)
+    config = effective_config(args)
+    waypoints = [parse_point(args.goal)] if args.goal else read_waypoints(args.waypoints)
+    start = start_pose(args.start)
+    header = {"config": config.to_dict(), "versions": {"ugv": package_version()},
+              "waypoints": waypoints, "start": [start.x_m, start.y_m, start.theta_rad]}
+    with FieldLog.create(config.log.dir, header, max_bytes=config.log.max_bytes) as log:
+        core = ControlCore(config, waypoints, start)
+        link = Link(config.link, log, version=package_version())
+        controller = Controller(config, core, link, log,
+                                progress=None if args.quiet else Progress())
+        signal.signal(signal.SIGTERM, lambda *_: controller.stop())
+        signal.signal(signal.SIGINT, lambda *_: controller.stop())
+        try:
+            outcome = controller.run()
+        finally:
+            link.close()
+        if not args.quiet:
+            print(file=sys.stderr)
+        last = outcome.last
+        pose = f"({last.pose.x_m:.2f}, {last.pose.y_m:.2f})" if last else "(no frame)"
+        print(f"{outcome.status}: {outcome.cycles} cycles, {outcome.reconnects} reconnects, "
+              f"estimated pose {pose}; log {log.path}", file=sys.stderr)
+    return outcome.exit_code

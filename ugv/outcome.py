@@ -1,0 +1,70 @@
+"""The outcome of a simulated run, from the emulator's ground truth and the controller's log."""
+
+import itertools
+import math
+from pathlib import Path
+
+from hil_emulator.scenario import Scenario
+from hil_emulator.trace import read_trace
+from pi_controller.fieldlog import read_log
+
+MOVING_MODES = ("tr", "oa", "blend")
+
+
+def rms_rate(values: list[float], times: list[float]) -> float:
+    """Root mean square of the time derivative of ``values`` sampled at ``times`` (s)."""
+    rates = [(b - a) / (tb - ta) for a, b, ta, tb
+             in zip(values, values[1:], times, times[1:], strict=False) if tb > ta]
+    return math.sqrt(sum(r * r for r in rates) / len(rates)) if rates else 0.0
+
+
+def summarise(scenario: Scenario, trace_path: Path, log_path: Path) -> dict:
+    """The `ugv sim` summary: outcome from the truth, behaviour from the log."""
+    trace = read_trace(trace_path)
+    frames = trace.of_type("frame")
+    end = trace.of_type("summary")[-1]
+    log = read_log(log_path)
+    cycles = log.cycles
+    modes = [c["mode"] for c in cycles if c["mode"] in MOVING_MODES]
+    switches = sum(1 for a, b in itertools.pairwise(modes) if a != b)
+    poses = [(f["truth"]["pose"]["x"], f["truth"]["pose"]["y"]) for f in frames]
+    path = sum(math.dist(a, b) for a, b in itertools.pairwise(poses))
+    finished = [e for e in log.events if e["name"] in ("goal", "gave_up")]
+    time_s = finished[-1]["t"] if finished else (cycles[-1]["t"] if cycles else 0.0)
+    pose_error = math.nan
+    if cycles:
+        last = cycles[-1]
+        truth = next((f["truth"] for f in reversed(frames)
+                      if f["seq"] == last["frame"]["seq"]), None)
+        if truth is not None:
+            pose_error = math.dist((last["pose"]["x"], last["pose"]["y"]),
+                                   (truth["pose"]["x"], truth["pose"]["y"]))
+    times = [f["t"] for f in frames]
+    speeds = [f["truth"]["v"] for f in frames]
+    accelerations = [(b - a) / (tb - ta) for a, b, ta, tb
+                     in zip(speeds, speeds[1:], times, times[1:], strict=False)]
+    steering = [c["wheels"][0] - c["wheels"][1] for c in cycles]
+    link_counts = [e for e in log.events if e["name"] == "link_counters"]
+    host_bad = link_counts[-1]["bad_lines"] if link_counts else 0
+    firmware_rx = end.get("firmware_rx", {})
+    firmware_bad = sum(n for k, n in firmware_rx.items() if k not in ("ok", "empty", "crlf"))
+    return {
+        "scenario": scenario.name,
+        "reached": bool(end["goal_reached"]),
+        "collided": bool(end["collided"]),
+        "min_clearance_m": end["min_clearance_m"],
+        "time_s": time_s,
+        "path_length_m": path,
+        "frames": end["firmware"]["frames"],
+        "cycles": len(cycles),
+        "bad_lines": host_bad + firmware_bad,
+        "bad_lines_host": host_bad,
+        "bad_lines_firmware": firmware_bad,
+        "mode_switches": switches,
+        "pose_error_m": pose_error,
+        "rms_jerk_mps3": rms_rate(accelerations, times[1:]),
+        "rms_steering_rate_radps2": rms_rate(steering, [c["t"] for c in cycles]),
+        "reconnects": sum(1 for e in log.events if e["name"] == "reconnect"),
+        "failsafe_entries": end["firmware"]["failsafe_entries"],
+        "log_truncated": log.truncated,
+    }
