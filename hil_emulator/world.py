@@ -363,6 +363,11 @@ class ClearanceMonitor:
             self.collided = True
             self.first_collision = {"t": t, "with": what}
 
+    @property
+    def next_check_s(self) -> float:
+        """Earliest time (s) at which :meth:`update` has work to do."""
+        return self._next_any
+
     def update(self, t: float, x: float, y: float, theta: float) -> None:
         """Account for the pose (m, m, rad) at time t (s); cheap unless a check is due."""
         if t < self._next_any:

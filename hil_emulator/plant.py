@@ -1,0 +1,211 @@
+"""The plant: vehicle, motors, Sabertooth, world and sensors, advanced together in time.
+
+The wire side (firmware behaviour on the pseudo-terminal) drives a :class:`Plant` exactly as
+the real firmware drives the hardware: it sets the two Sabertooth pulse widths
+(:meth:`Plant.set_pulses`), lets time pass (:meth:`Plant.advance`) and reads the sensors
+(:meth:`Plant.sensors`). :meth:`Plant.truth` gives the ground truth for the trace.
+
+Time (``t_s``, seconds) starts at 0. The physics runs on the fixed step ``vehicle.step_s``
+(default 2 ms); an ``advance`` that does not end on the grid finishes with one shorter exact
+step. Rangers fire at the first step end at or after their scheduled time (on the grid for the
+default 30 ms interval); the Sabertooth's signal-loss stop takes effect at the first step end
+after its deadline; clearance checks follow :class:`ClearanceMonitor`. Randomness comes from
+``numpy.random.SeedSequence([seed, k])``, one stream per component (world k = 0, rangers 1,
+compass 2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hil_emulator.sabertooth import Sabertooth
+from hil_emulator.scenario import Scenario
+from hil_emulator.sensors import Compass, Encoders, Rangers, SensorFaults
+from hil_emulator.vehicle import Vehicle
+from hil_emulator.world import ClearanceMonitor, Footprint, World
+
+SPEED_BOUND_FACTOR = 1.5
+"""Margin on the no-load top speed used as the clearance monitor's speed bound."""
+
+_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class SensorReadings:
+    """What the firmware would read now: ranges in mm (None = no echo), compass heading in
+    tenths of a degree (None = compass failed), encoder totals (counts, int32-wrapped)."""
+
+    left_mm: int | None
+    front_mm: int | None
+    right_mm: int | None
+    heading_decideg: int | None
+    enc_left: int
+    enc_right: int
+
+
+def _rng(seed: int, k: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([seed, k]))
+
+
+class Plant:
+    """Simulated vehicle in its world; see the module docstring for timing."""
+
+    def __init__(self, scenario: Scenario, sensors_enabled: bool = True) -> None:
+        """``sensors_enabled=False`` skips ranger pings (physics-only benchmarks)."""
+        sc = scenario
+        self.scenario = sc
+        self.t_s = 0.0
+        self.vehicle = Vehicle(sc.vehicle, sc.motor, sc.start.x, sc.start.y, sc.start.theta)
+        self.sabertooth = Sabertooth(sc.sabertooth)
+        seed_world = int(np.random.SeedSequence([sc.seed, 0]).generate_state(1)[0])
+        self.world = World(sc.bounds, list(sc.obstacles), seed_world)
+        self.footprint = Footprint(sc.vehicle)
+        top = sc.motor.steady_state(sc.sabertooth.battery_v)[0] * sc.vehicle.wheel_radius_m
+        self.monitor = ClearanceMonitor(
+            self.world,
+            self.footprint,
+            SPEED_BOUND_FACTOR * top,
+            SPEED_BOUND_FACTOR * top / sc.vehicle.half_track_m,
+        )
+        self.rangers = Rangers(sc.sensors.ranger, _rng(sc.seed, 1))
+        self.compass = Compass(sc.sensors.compass, _rng(sc.seed, 2))
+        self.encoders = Encoders(sc.sensors.encoder)
+        self.faults = SensorFaults()
+        self.sensors_enabled = sensors_enabled
+        self.pulses_us = (0, 0)
+        """Last pulse widths given to :meth:`set_pulses` (0 = none yet)."""
+        self.waypoint_index = 0
+        """Index of the waypoint being approached (== len(waypoints) when all are reached)."""
+        self.goal_reached_at_s: float | None = None
+        self._events()
+
+    # -- inputs ------------------------------------------------------------------------------
+    def set_pulses(self, s1_us: int, s2_us: int) -> None:
+        """Pulse widths (µs) the firmware now outputs on Sabertooth inputs S1 and S2 (0 = none)."""
+        self.pulses_us = (s1_us, s2_us)
+        self.sabertooth.set_pulses(s1_us, s2_us, self.t_s)
+        self.vehicle.set_voltages(*self.sabertooth.side_voltages(self.t_s))
+
+    def advance(self, dt_s: float) -> None:
+        """Integrate physics, obstacle motion and the sensor schedule for ``dt_s`` seconds."""
+        if dt_s < 0.0 or not math.isfinite(dt_s):
+            raise ValueError(f"advance: dt_s must be finite and >= 0, got {dt_s!r}")
+        veh, h = self.vehicle, self.vehicle.params.step_s
+        end = self.t_s + dt_s
+        while end - self.t_s > _EPS:
+            due = self._next_event()
+            whole = math.floor((end - self.t_s) / h + _EPS)
+            n = max(1, math.ceil((due - self.t_s) / h - _EPS))
+            if n <= whole:
+                veh.run(n)
+                self.t_s += n * h
+            elif whole > 0:
+                veh.run(whole)
+                self.t_s += whole * h
+            else:
+                veh.run(1, end - self.t_s)
+                self.t_s = end
+            self._events()
+        self._update_goal()
+
+    # -- outputs -----------------------------------------------------------------------------
+    def sensors(self) -> SensorReadings:
+        """Readings as the firmware would take them now."""
+        r = self.rangers.readings
+        enc_left, enc_right = self.encoders.read(self.vehicle.wheel_angles, self.faults)
+        return SensorReadings(
+            left_mm=r["left"],
+            front_mm=r["front"],
+            right_mm=r["right"],
+            heading_decideg=self.compass.read(self.vehicle.theta, self.faults),
+            enc_left=enc_left,
+            enc_right=enc_right,
+        )
+
+    @property
+    def collided(self) -> bool:
+        """True once the footprint has touched an obstacle or a wall."""
+        return self.monitor.collided
+
+    @property
+    def min_clearance_m(self) -> float:
+        """Smallest footprint clearance (m) seen so far in the run."""
+        return self.monitor.min_clearance_m
+
+    @property
+    def goal_distance_m(self) -> float:
+        """Distance (m) from the pose reference point to the final goal."""
+        gx, gy = self.scenario.goal
+        return math.hypot(self.vehicle.x - gx, self.vehicle.y - gy)
+
+    @property
+    def goal_reached(self) -> bool:
+        """True while the vehicle is within the scenario's tolerance of the final goal."""
+        return self.goal_distance_m <= self.scenario.goal_tolerance_m
+
+    def truth(self) -> dict:
+        """JSON-able ground truth now (SI units: m, rad, s, m/s, rad/s, V, A)."""
+        veh, t = self.vehicle, self.t_s
+        wl, wr = veh.wheel_speeds
+        il, ir = veh.currents
+        return {
+            "type": "truth",
+            "t": t,
+            "pose": {"x": veh.x, "y": veh.y, "theta": veh.heading},
+            "v": veh.v,
+            "omega": veh.omega,
+            "wheel_speed": {"left": wl, "right": wr},
+            "motor": {
+                "voltage": {"left": veh.e_left, "right": veh.e_right},
+                "current": {"left": il, "right": ir},
+            },
+            "pulses_us": list(self.pulses_us),
+            "obstacles": self.world.obstacle_states(t),
+            "sensors": {
+                "range_true_m": dict(self.rangers.truth_m),
+                "range_mm": dict(self.rangers.readings),
+                "heading_true_decideg": self.compass.true_heading_deg(veh.theta) * 10.0,
+            },
+            "faults": self.faults.as_dict(),
+            "collided": self.collided,
+            "first_collision": self.monitor.first_collision,
+            "clearance_m": self.monitor.clearance(t, veh.x, veh.y, veh.theta),
+            "min_clearance_m": self.min_clearance_m,
+            "goal": {
+                "distance_m": self.goal_distance_m,
+                "reached": self.goal_reached,
+                "waypoint_index": self.waypoint_index,
+                "reached_at_s": self.goal_reached_at_s,
+            },
+        }
+
+    # -- internals ---------------------------------------------------------------------------
+    def _next_event(self) -> float:
+        due = self.monitor.next_check_s
+        if self.sensors_enabled:
+            due = min(due, self.rangers.next_ping_s)
+        deadline = self.sabertooth.timeout_at_s()
+        if deadline is not None and deadline > self.t_s:
+            due = min(due, deadline)
+        return due
+
+    def _events(self) -> None:
+        veh, t = self.vehicle, self.t_s
+        veh.set_voltages(*self.sabertooth.side_voltages(t))
+        self.monitor.update(t, veh.x, veh.y, veh.theta)
+        while self.sensors_enabled and self.rangers.next_ping_s <= t + _EPS:
+            self.rangers.ping(t, self.world, veh.x, veh.y, veh.theta, self.faults)
+
+    def _update_goal(self) -> None:
+        waypoints, tol = self.scenario.waypoints, self.scenario.goal_tolerance_m
+        veh = self.vehicle
+        while self.waypoint_index < len(waypoints):
+            wx, wy = waypoints[self.waypoint_index]
+            if math.hypot(veh.x - wx, veh.y - wy) > tol:
+                break
+            self.waypoint_index += 1
+        if self.goal_reached and self.goal_reached_at_s is None:
+            self.goal_reached_at_s = self.t_s
