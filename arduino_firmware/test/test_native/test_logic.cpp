@@ -1,0 +1,199 @@
+// Failsafe timer, quadrature table and ranger state machine, each on a simulated clock.
+#include <cstdint>
+
+#include "doctest_include.h"
+#include "failsafe.h"
+#include "quadrature.h"
+#include "ranger_logic.h"
+
+TEST_CASE("failsafe: active at boot, cleared by a command, trips 250 ms after the last one") {
+    Failsafe fs;
+    fs.begin(1000);
+    CHECK(fs.active());
+    CHECK_FALSE(fs.expired(5000));  // already active: no second edge
+    CHECK(fs.feed(5000));           // the clearing edge
+    CHECK_FALSE(fs.active());
+    CHECK_FALSE(fs.feed(5100));     // not an edge
+    CHECK_FALSE(fs.expired(5349));  // 249 ms after the last command
+    CHECK(fs.expired(5350));        // 250 ms: trips once
+    CHECK(fs.active());
+    CHECK_FALSE(fs.expired(5351));
+    CHECK(fs.feed(6000));
+}
+
+TEST_CASE("failsafe across the millis() wrap") {
+    Failsafe fs;
+    fs.begin(0);
+    fs.feed(0xFFFFFF00u);
+    CHECK_FALSE(fs.expired(0xFFFFFF00u + 249u));
+    CHECK(fs.expired(0xFFFFFF00u + 250u));  // wraps through 0
+}
+
+namespace {
+int32_t run(const uint8_t (*ab)[2], int n, uint16_t* errors = nullptr) {
+    quadrature::State s;
+    quadrature::begin(s, ab[0][0], ab[0][1]);
+    for (int i = 1; i < n; ++i) quadrature::update(s, ab[i][0], ab[i][1]);
+    if (errors) *errors = s.errors;
+    return s.count;
+}
+}  // namespace
+
+TEST_CASE("quadrature table: A leading B counts up, B leading A counts down, x4") {
+    const uint8_t cw[][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+    const uint8_t ccw[][2] = {{0, 0}, {0, 1}, {1, 1}, {1, 0}, {0, 0}};
+    CHECK(run(cw, 9) == 8);  // two full cycles, four counts each
+    CHECK(run(ccw, 5) == -4);
+    const uint8_t jitter[][2] = {{0, 0}, {1, 0}, {0, 0}, {1, 0}, {0, 0}};  // chatter on A
+    CHECK(run(jitter, 5) == 0);
+    const uint8_t skip[][2] = {{0, 0}, {1, 1}, {0, 0}};  // both changed: lost edges
+    uint16_t errors = 0;
+    CHECK(run(skip, 3, &errors) == 0);
+    CHECK(errors == 2);
+    const uint8_t same[][2] = {{1, 1}, {1, 1}, {1, 1}};  // an ISR of the other encoder
+    CHECK(run(same, 3) == 0);
+}
+
+TEST_CASE("quadrature table matches the rule it was written from") {
+    // Gray order of a clockwise turn: 00 -> 10 -> 11 -> 01 -> 00.
+    const uint8_t order[4] = {0b00, 0b10, 0b11, 0b01};
+    for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) {
+            const uint8_t from = order[i], to = order[j];
+            const int step = (j - i + 4) % 4;  // 1 forward, 3 backward, 2 invalid, 0 none
+            const int expect = step == 1 ? 1 : step == 3 ? -1 : 0;
+            CHECK(quadrature::STEP[(from << 2) | to] == expect);
+            CHECK(quadrature::INVALID[(from << 2) | to] == (step == 2));
+        }
+    }
+}
+
+TEST_CASE("quadrature count wraps as int32") {
+    quadrature::State s;
+    quadrature::begin(s, 0, 0);
+    s.count = INT32_MAX;
+    quadrature::update(s, 1, 0);
+    CHECK(s.count == INT32_MIN);
+}
+
+namespace {
+const rangers::Echo NONE = {false, false, 0, 0};
+rangers::Echo rise(uint32_t t) { return {true, false, t, 0}; }
+rangers::Echo fall(uint32_t t) { return {false, true, 0, t}; }
+rangers::Echo pulse(uint32_t a, uint32_t b) { return {true, true, a, b}; }
+}  // namespace
+
+TEST_CASE("ranger sweep: L, F, R one every 30 ms, distances from echo widths") {
+    rangers::Sweep sw;
+    uint32_t t = 1000000;
+    sw.begin(t, 4000, false);
+    for (int i = 0; i < 3; ++i) CHECK(sw.reading_mm(uint8_t(i)) == rangers::NO_ECHO);
+    CHECK(sw.due(t));
+    CHECK(sw.next() == 0);
+    CHECK(sw.start(t, false));
+    CHECK_FALSE(sw.due(t + 29999));
+    // 5000 us echo = 850 mm; the rise comes 450 us after the trigger
+    sw.poll(t + 300, NONE);
+    CHECK(sw.measuring());
+    sw.poll(t + 500, rise(t + 450));
+    sw.poll(t + 5600, fall(t + 5450));
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(0) == 850);
+
+    t += 30000;
+    CHECK(sw.due(t));
+    CHECK(sw.next() == 1);
+    CHECK(sw.start(t, false));
+    sw.poll(t + 100, pulse(t + 50, t + 60));  // 10 us: closer than 20 mm reads 20
+    CHECK(sw.reading_mm(1) == 20);
+
+    t += 30000;
+    CHECK(sw.next() == 2);
+    CHECK(sw.start(t, false));
+    sw.poll(t + 400, rise(t + 400));
+    sw.poll(t + 400 + 23529, NONE);  // 4 m worth of echo time: still waiting
+    CHECK(sw.measuring());
+    sw.poll(t + 400 + 23530, NONE);  // beyond the maximum range: no echo, wait over
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(2) == rangers::NO_ECHO);
+    CHECK_FALSE(sw.any_fault());
+
+    t += 30000;
+    CHECK(sw.next() == 0);  // the sweep starts over: 90 ms, 11 Hz
+    CHECK(sw.reading_mm(0) == 850);  // held between pings
+}
+
+TEST_CASE("ranger: no rise at all is no echo; a line stuck high is a fault") {
+    rangers::Sweep sw;
+    uint32_t t = 0;
+    sw.begin(t, 4000, false);
+    CHECK(sw.start(t, false));
+    sw.poll(t + 5000, NONE);
+    CHECK(sw.measuring());
+    sw.poll(t + 5001, NONE);
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
+
+    t += 30000;
+    CHECK_FALSE(sw.start(t, true));  // front echo already high: no trigger
+    CHECK(sw.fault(1));
+    CHECK(sw.any_fault());
+    CHECK(sw.reading_mm(1) == rangers::NO_ECHO);
+    t += 90000;
+    sw.start(t - 60000, false);  // right, then left
+    sw.poll(t - 60000 + 6000, NONE);
+    sw.start(t - 30000, false);
+    sw.poll(t - 30000 + 6000, NONE);
+    CHECK(sw.next() == 1);
+    CHECK(sw.start(t, false));  // line low again: fault cleared
+    CHECK_FALSE(sw.fault(1));
+}
+
+TEST_CASE("ranger: the maximum range bounds the wait and the readings") {
+    rangers::Sweep sw;
+    CHECK_FALSE(sw.set_max_range_mm(199));
+    CHECK_FALSE(sw.set_max_range_mm(4001));
+    sw.begin(0, 1000, false);
+    CHECK(sw.max_range_mm() == 1000);
+    CHECK(sw.start(0, false));
+    sw.poll(500, rise(500));
+    sw.poll(500 + 5882, NONE);  // 1000 mm = 5882 us
+    CHECK(sw.measuring());
+    sw.poll(500 + 5883, NONE);
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
+}
+
+TEST_CASE("ranger: median of three, no echo above every distance") {
+    rangers::Sweep sw;
+    sw.begin(0, 4000, true);
+    uint32_t t = 0;
+    auto measure_left = [&](uint32_t width_us) {
+        // left is pinged every third slot
+        REQUIRE(sw.next() == 0);
+        sw.start(t, false);
+        if (width_us) sw.poll(t + 1000, pulse(t + 500, t + 500 + width_us));
+        else sw.poll(t + 6000, NONE);
+        for (int k = 0; k < 2; ++k) {
+            t += 30000;
+            sw.start(t, false);
+            sw.poll(t + 6000, NONE);
+        }
+        t += 30000;
+    };
+    measure_left(5000);   // 850
+    CHECK(sw.reading_mm(0) == 850);  // fewer than three: the latest
+    measure_left(10000);  // 1700
+    measure_left(0);      // no echo
+    CHECK(sw.reading_mm(0) == 1700);  // median of {850, 1700, none}
+    measure_left(0);
+    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);  // {1700, none, none}
+    sw.set_median(false);
+    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
+}
+
+TEST_CASE("ranger conversion at 340 m/s") {
+    CHECK(rangers::echo_us_for_mm(4000) == 23529);  // SPEC: 4 m => 23.5 ms
+    CHECK(rangers::mm_for_echo_us(5882) == 999);
+    CHECK(rangers::mm_for_echo_us(580) == 98);
+}
