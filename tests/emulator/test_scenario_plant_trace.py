@@ -79,12 +79,11 @@ def test_moving_obstacles_never_reach_start_or_goal(name: str) -> None:
     plant = Plant(load_scenario(name))
     for k in range(0, 1200):  # 120 s at 0.1 s
         t = k * 0.1
-        for ob, spec in zip(plant.world.obstacles, plant.scenario.obstacles, strict=True):
+        for ob in plant.world.obstacles:
             cx, cy = ob.centre_at(t)
             reach = ob.bound_radius
             assert math.hypot(cx, cy) - reach > 2.5
             assert math.hypot(cx - 15.0, cy - 15.0) - reach > 2.5
-            del spec
 
 
 def test_bare_name_and_path_both_load(tmp_path: Path) -> None:
