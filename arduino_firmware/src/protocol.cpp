@@ -84,6 +84,13 @@ bool parse_decimal(const char* s, size_t n, uint32_t& out) {
     return true;
 }
 
+bool parse_unsigned(const FieldSpec& f, const char* s, size_t n, Message& m, uint8_t k) {
+    uint32_t v = 0;
+    if (!parse_decimal(s, n, v) || v < f.lo || v > f.hi) return false;
+    m.value[k] = v;
+    return true;
+}
+
 // fields.py FieldSpec.parse: the one canonical spelling, in range, or false (Reason::Field).
 bool parse_field(const FieldSpec& f, const char* s, size_t n, Message& m, uint8_t k) {
     switch (f.kind) {
@@ -130,13 +137,9 @@ bool parse_field(const FieldSpec& f, const char* s, size_t n, Message& m, uint8_
                 m.value[k] = 0;
                 return true;
             }
-            // fall through: otherwise an unsigned value
-        case Kind::Unsigned: {
-            uint32_t v = 0;
-            if (!parse_decimal(s, n, v) || v < f.lo || v > f.hi) return false;
-            m.value[k] = v;
-            return true;
-        }
+            return parse_unsigned(f, s, n, m, k);  // otherwise an unsigned value
+        case Kind::Unsigned:
+            return parse_unsigned(f, s, n, m, k);
     }
     return false;
 }
@@ -216,7 +219,9 @@ bool format_field(const FieldSpec& f, const Message& m, uint8_t k, Writer& w) {
                 w.put('-');
                 return true;
             }
-            // fall through
+            if (v < f.lo || v > f.hi) return false;
+            w.put_u32(v);
+            return true;
         case Kind::Unsigned:
             if (v < f.lo || v > f.hi) return false;
             w.put_u32(v);

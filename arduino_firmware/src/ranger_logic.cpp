@@ -17,9 +17,9 @@ bool Sweep::set_max_range_mm(uint16_t mm) {
 
 bool Sweep::start(uint32_t now_us, bool echo_high) {
     if (state_ != State::Idle) finish(NO_ECHO);  // cannot happen with the bounds above
-    // Keep the 30 ms grid; if a pass came very late, restart the grid from now.
-    last_ping_us_ += PING_INTERVAL_US;
-    if (now_us - last_ping_us_ >= PING_INTERVAL_US) last_ping_us_ = now_us;
+    // Measured from the actual ping, not a fixed grid: a late pass delays the next ping
+    // rather than bringing it closer than PING_INTERVAL_US to this one.
+    last_ping_us_ = now_us;
     active_ = next_;
     next_ = static_cast<uint8_t>((next_ + 1) % COUNT);
     if (echo_high) {
