@@ -1,0 +1,41 @@
+"""Fixtures of the firmware tests: one build of both boards and of the simavr harness per run.
+
+A missing tool is a failure with the command that installs it, never a skip: CI must not pass
+a firmware it did not build.
+"""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from fw_tools import ARDUINO_CORE, FIRMWARE, make, require
+
+
+@pytest.fixture(scope="session")
+def avr_build() -> subprocess.CompletedProcess[str]:
+    """A clean build of both boards."""
+    require(shutil.which("avr-g++") is not None, "avr-g++ (gcc-avr)")
+    require(ARDUINO_CORE.is_dir(), f"the Arduino AVR core ({ARDUINO_CORE}, arduino-core-avr)")
+    subprocess.run(["make", "-C", str(FIRMWARE), "clean"], capture_output=True, check=False)
+    return make("all")
+
+
+@pytest.fixture(scope="session")
+def uno_elf(avr_build: subprocess.CompletedProcess[str]) -> Path:
+    """The Uno ELF the simavr harness runs."""
+    assert avr_build.returncode == 0, avr_build.stdout + avr_build.stderr
+    elf = FIRMWARE / "build" / "uno" / "ugv-fw-uno.elf"
+    assert elf.is_file()
+    return elf
+
+
+@pytest.fixture(scope="session")
+def smoke_harness(uno_elf: Path) -> Path:
+    """The simavr harness binary."""
+    require(Path("/usr/include/simavr/sim_avr.h").is_file(), "simavr headers (libsimavr-dev)")
+    require(Path("/usr/include/libelf.h").is_file() or Path("/usr/include/gelf.h").is_file(),
+            "libelf headers (libelf-dev)")
+    done = make("simavr")
+    assert done.returncode == 0, done.stdout + done.stderr
+    return FIRMWARE / "build" / "simavr" / "smoke"
