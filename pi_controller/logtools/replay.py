@@ -1,0 +1,176 @@
+"""`ugv log replay`: the recorded lines of a run fed back through a fresh controller.
+
+:class:`~pi_controller.core.ControlCore` is deterministic given its config and its input
+lines, so a run's log holds everything needed to reproduce its commands: the header's config,
+waypoints and start pose build the core, the raw rx lines feed it in the order they were
+logged, and every recorded ``M`` line must come out again byte for byte when the replayed
+cycle's command is encoded with the recorded line's own sequence number (the link's counter).
+A field bug thus becomes a regression test: keep the log, replay it after the fix.
+
+The walk mirrors :class:`~pi_controller.controller.Controller`, which logs, per frame, the rx
+line, then the line answering it (``M``, or ``X`` while the e-stop holds), then the cycle
+record: each cycle record hands the core the received hellos and frames up to its next frame.
+After a (re)connect, lines are ignored until the handshake's hello. At a ``link_lost`` event
+the first frame still queued was being answered when the port failed (the core saw it, its
+command never went out, and no cycle was recorded); the frames after it never reached the core.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+from pi_controller.config import Config
+from pi_controller.core import ControlCore, Cycle
+from pi_controller.estimator import Pose
+from pi_controller.fieldlog import LogContents, plain, read_log
+from protocol import (
+    Hello,
+    Motor,
+    ProtocolError,
+    Sender,
+    SensorFrame,
+    StreamDecoder,
+    decode,
+    encode,
+    types_sent_by,
+)
+
+
+class ReplayError(ValueError):
+    """A log that cannot be replayed at all (no header config, no waypoints, ...)."""
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Divergence:
+    """The first command the replay did not reproduce."""
+
+    index: int                   # 0-based index of the cycle record in the log
+    frame_seq: int | None        # seq of the frame the command answers (None: no frame)
+    recorded: bytes              # the M line in the log (empty: none recorded)
+    replayed: bytes | None       # the line the replay encodes (None: no replayed cycle)
+    fields: dict[str, tuple[Any, Any]]  # Motor field → (recorded, replayed) where they differ
+    record_fields: list[str]     # keys of the cycle record that differ (mode, pose, wheels...)
+
+    def describe(self) -> str:
+        """A few lines for people."""
+        replayed = self.replayed.decode("latin-1") if self.replayed is not None else "(none)"
+        lines = [f"cycle {self.index} (frame seq {self.frame_seq}) diverges:",
+                 f"  recorded {self.recorded.decode('latin-1')}",
+                 f"  replayed {replayed}"]
+        if self.fields:
+            lines.append("  command fields: " + ", ".join(
+                f"{name} {a} -> {b}" for name, (a, b) in self.fields.items()))
+        if self.record_fields:
+            lines.append("  cycle record differs in: " + ", ".join(self.record_fields))
+        return "\n".join(lines)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class ReplayResult:
+    """The outcome of a replay: ``ok`` when every recorded motor command came out again."""
+
+    path: Path
+    compared: int                   # recorded M lines reproduced (before the divergence, if any)
+    held: int                       # cycles answered by a stop (e-stop latched), not compared
+    divergence: Divergence | None
+    truncated: bool                 # the log ends mid-line (the controller was killed)
+
+    @property
+    def ok(self) -> bool:
+        """True when no command diverged."""
+        return self.divergence is None
+
+
+def core_from_header(header: dict[str, Any]) -> ControlCore:
+    """A fresh ControlCore built as `ugv run` built the recorded one (see its header)."""
+    try:
+        config = Config.from_dict(header["config"], source="log header")
+        waypoints = [(float(x), float(y)) for x, y in header["waypoints"]]
+        x, y, theta = header["start"]
+    except (KeyError, TypeError, ValueError) as error:
+        raise ReplayError(f"the log header cannot rebuild the controller: {error}") from None
+    return ControlCore(config, waypoints, Pose(float(x), float(y), float(theta)))
+
+
+def replay(log: LogContents, path: Path) -> ReplayResult:
+    """Replay a read log (``path`` names it in the result)."""
+    core = core_from_header(log.header)
+    rx = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+    queue: deque[Hello | SensorFrame] = deque()  # received, not yet taken by the core
+    answer: bytes | None = None  # the last line sent since the previous cycle record
+    awaiting_hello = True
+    compared = held = cycles = 0
+    for record in log.records:
+        kind = record["kind"]
+        if kind == "raw" and record.get("dir") == "rx":
+            for received in rx.feed(record["line"].encode("latin-1") + b"\n"):
+                msg = received.message
+                if awaiting_hello and isinstance(msg, Hello):
+                    awaiting_hello = False
+                    core.on_hello(msg)
+                elif not awaiting_hello and isinstance(msg, Hello | SensorFrame):
+                    queue.append(msg)
+        elif kind == "raw":
+            answer = record["line"].encode("latin-1")
+        elif kind == "event" and record.get("name") == "link_lost":
+            _next_cycle(core, queue)  # the frame being answered when the port failed, if any
+            queue.clear()             # the rest of that batch never reached the core
+            awaiting_hello = True
+        elif kind == "cycle":
+            cycle = _next_cycle(core, queue)
+            if answer is not None and answer.startswith(b"$X,"):
+                held += 1  # the e-stop answered this frame with a stop
+            else:
+                divergence = _compare(cycles, answer, cycle, record)
+                if divergence is not None:
+                    return ReplayResult(path, compared, held, divergence, log.truncated)
+                compared += 1
+            cycles += 1
+            answer = None
+    return ReplayResult(path, compared, held, None, log.truncated)
+
+
+def _next_cycle(core: ControlCore, queue: deque[Hello | SensorFrame]) -> Cycle | None:
+    """Hand the queued messages to the core up to its next frame; that frame's cycle."""
+    while queue:
+        msg = queue.popleft()
+        if isinstance(msg, Hello):
+            core.on_hello(msg)
+        else:
+            return core.on_frame(msg)
+    return None
+
+
+def replay_log(path: str | Path) -> ReplayResult:
+    """Read the log at ``path`` (any file of the run) and replay it."""
+    return replay(read_log(path), Path(path))
+
+
+def _compare(index: int, recorded: bytes | None, cycle: Cycle | None,
+             cycle_record: dict[str, Any]) -> Divergence | None:
+    """None if ``cycle`` reproduces the ``recorded`` M line, else what differs."""
+    frame_seq = cycle_record.get("frame", {}).get("seq")
+    if recorded is None or cycle is None:
+        missing = "no recorded command" if recorded is None else "no replayed frame"
+        return Divergence(index, frame_seq, recorded or b"", None, {"line": (missing, None)}, [])
+    try:
+        motor = decode(recorded)
+    except ProtocolError as error:
+        motor = error
+    seq = motor.seq if isinstance(motor, Motor) else 0
+    ours = cycle.command(seq)
+    replayed = encode(ours)[:-1]
+    if replayed == recorded:
+        return None
+    if isinstance(motor, Motor):
+        fields = {name: (getattr(motor, name), getattr(ours, name))
+                  for name in ("ack", "s1_us", "s2_us")
+                  if getattr(motor, name) != getattr(ours, name)}
+    else:
+        fields = {"line": (f"not a motor command ({motor})", "motor command")}
+    record = plain(cycle.record())
+    differing = [key for key, value in record.items() if cycle_record.get(key) != value]
+    return Divergence(index, frame_seq, recorded, replayed, fields, differing)
