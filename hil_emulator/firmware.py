@@ -202,6 +202,7 @@ class FirmwareModel:
             flags |= Status.CALIBRATING
         self._rx_bad_in_frame = 0
         self.counters.frames += 1
+        self.last_frame_seq = self._seq
         return self._send(
             SensorFrame(
                 self._seq,

@@ -132,10 +132,14 @@ class NavigatorConfig:
 
     kind: str = _key("switch", choices=("switch", "blend"))
     """``switch``: the thesis' hard OA/TR switch; ``blend``: smooth blend by obstacle proximity."""
-    rulebase: str = _key("simulation")
+    rulebase: str = _key("vehicle")
     """Name of a rule base shipped in pi_controller/rulebases/, or a path to a TOML file."""
-    obstacle_threshold_m: float = _key(0.5, 0.03, 4.0)
-    """A range below this sets the obstacle flag (OA-FIS drives), m; the robot's Near: 0–0.5 m."""
+    obstacle_threshold_m: float = _key(1.0, 0.03, 4.0)
+    """A range below this sets the obstacle flag (OA-FIS drives), m; the robot's Near: 0.5–1 m."""
+    obstacle_hold_s: float = _key(1.0, 0.0, 10.0)
+    """After the obstacle flag falls, obstacle avoidance stays in charge this long, s."""
+    speed_fraction: float = _key(0.5, 0.1, 1.0)
+    """Fraction of the top wheel speed the fuzzy outputs are scaled to."""
     goal_tolerance_m: float = _key(0.2, 0.01, 10.0)
     """The goal (or a waypoint) counts as reached within this distance, m."""
     time_limit_s: float = _key(300.0, 1.0, 86_400.0)
@@ -164,6 +168,9 @@ class GpioConfig:
     """E-stop input, BCM number; active low (pressed pulls it to ground), internal pull-up."""
     estop_debounce_s: float = _key(0.05, 0.0, 1.0)
     """The e-stop level must hold this long to count, s."""
+    rearm_pin: int = _key(22, 0, 27)
+    """Re-arm push button input, BCM number; active low, internal pull-up. After the e-stop is
+    released, a press of this button lets the vehicle move again."""
     led_pin: int = _key(27, 0, 27)
     """Status LED output, BCM number, active high."""
 

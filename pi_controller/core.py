@@ -63,7 +63,8 @@ class ControlCore:
         self.navigator = Navigator(load_rulebase(nav.rulebase), waypoints, NavigatorParams(
             kind=nav.kind, obstacle_threshold_m=nav.obstacle_threshold_m,
             goal_tolerance_m=nav.goal_tolerance_m, time_limit_s=nav.time_limit_s,
-            boxed_in_wait_s=nav.boxed_in_wait_s,
+            boxed_in_wait_s=nav.boxed_in_wait_s, obstacle_hold_s=nav.obstacle_hold_s,
+            speed_fraction=nav.speed_fraction,
             max_wheel_speed_radps=config.vehicle.max_wheel_speed_radps))
         self.mapper = PulseMapper.from_config(config)
         self.boot: int | None = None

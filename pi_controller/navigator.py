@@ -9,8 +9,10 @@ Two navigators share everything but how they combine the two controllers:
   at 0.5× the threshold of the nearest distance.
 
 Both follow a list of waypoints, stop at the last one within the goal tolerance, stop and wait
-when boxed in (all three distances inside half the threshold) and resume when the way clears,
-and give up after the time limit. Inputs are in the body frame (distances from the rangers,
+when boxed in (all three distances inside half the threshold) and resume ``boxed_in_wait_s``
+after the way clears, and give up after the time limit. After the obstacle weight falls it is
+held for ``obstacle_hold_s`` (an obstacle that left a side ranger's cone is still beside the
+body), and the rule bases' outputs are scaled to ``speed_fraction`` of the top wheel speed. Inputs are in the body frame (distances from the rangers,
 metres; "no echo" is the ranger's maximum range) and the world frame (pose, goal). Outputs
 are right/left wheel speeds in rad/s, forward positive. Rule bases whose outputs are pulse
 widths (unit "us", 1000 µs forward fast … 2000 µs back fast, THESIS §5) are converted to
@@ -34,10 +36,12 @@ class NavigatorParams:
     """Settings of a navigator (units in the names)."""
 
     kind: str = "switch"
-    obstacle_threshold_m: float = 0.5
+    obstacle_threshold_m: float = 1.0
     goal_tolerance_m: float = 0.2
     time_limit_s: float = 300.0
     boxed_in_wait_s: float = 1.0
+    obstacle_hold_s: float = 1.0
+    speed_fraction: float = 0.5
     max_wheel_speed_radps: float = 20.94
 
 
@@ -86,14 +90,18 @@ class Navigator:
         self.index = 0
         self._start_s: float | None = None
         self._done: str | None = None
+        self._peak_weight = 0.0
+        self._peak_s = -math.inf
+        self._boxed_s = -math.inf
 
     def _output_scale(self, engine: FuzzyEngine) -> tuple[float, float]:
         """(offset, gain) turning the engine's output unit into rad/s."""
         unit = engine.spec.outputs[0].unit
+        speed = self.params.speed_fraction
         if unit == "rad/s":
-            return 0.0, 1.0
+            return 0.0, speed
         if unit == "us":
-            return 1500.0, -self.params.max_wheel_speed_radps / 500.0
+            return 1500.0, -speed * self.params.max_wheel_speed_radps / 500.0
         raise ValueError(f"rule base output unit {unit!r} is neither rad/s nor us")
 
     def step(self, t_s: float, pose: Pose, left_m: float, front_m: float,
@@ -120,20 +128,40 @@ class Navigator:
         nearest = min(left_m, front_m, right_m)
         threshold = p.obstacle_threshold_m
         if p.kind == "switch":
-            weight = 1.0 if nearest < threshold else 0.0
+            raw = 1.0 if nearest < threshold else 0.0
+        else:
+            raw = smoothstep((1.5 * threshold - nearest) / threshold)
+        weight = self._held(t_s, raw)
+        if p.kind == "switch":
             mode = "oa" if weight else "tr"
         else:
-            weight = smoothstep((1.5 * threshold - nearest) / threshold)
             mode = "oa" if weight == 1.0 else "tr" if weight == 0.0 else "blend"
         if self._done is not None:
             mode, weight, wheels = self._done, weight, (0.0, 0.0)
-        elif max(left_m, front_m, right_m) < 0.5 * threshold:
+        elif self._boxed(t_s, max(left_m, front_m, right_m) < 0.5 * threshold):
             mode, wheels = "boxed", (0.0, 0.0)
         else:
             wheels = (weight * oa[0] + (1.0 - weight) * tr[0],
                       weight * oa[1] + (1.0 - weight) * tr[1])
         return Decision(wheels[0], wheels[1], mode, oa, tr, weight, self.index, distance,
                         angle_deg)
+
+    def _boxed(self, t_s: float, blocked: bool) -> bool:
+        """True while every way is blocked, and for ``boxed_in_wait_s`` after it clears."""
+        if blocked:
+            self._boxed_s = t_s
+        return blocked or t_s - self._boxed_s < self.params.boxed_in_wait_s
+
+    def _held(self, t_s: float, weight: float) -> float:
+        """The OA weight, held at its recent peak for ``obstacle_hold_s`` after it falls.
+
+        The side rangers see only across their 15° cones: once an obstacle has slipped behind
+        a ranger's cone it is still beside the vehicle, so the target-reaching controller must
+        not swing the body back into it at once.
+        """
+        if weight >= self._peak_weight or t_s - self._peak_s > self.params.obstacle_hold_s:
+            self._peak_weight, self._peak_s = weight, t_s
+        return self._peak_weight if weight < self._peak_weight else weight
 
     @staticmethod
     def _wheels(outputs: tuple[float, ...], scale: tuple[float, float]) -> tuple[float, float]:
