@@ -100,8 +100,8 @@ def draw_distances(ax: Axes, cycles: Sequence[dict[str, Any]], threshold_m: floa
 def draw_wheels(ax: Axes, cycles: Sequence[dict[str, Any]]) -> None:
     """The navigator's wheel speed commands (rad/s) over time."""
     t = cycle_times(cycles)
-    ax.plot(t, [c["wheels"][0] for c in cycles], color="tab:blue", linewidth=1.2, label="right wheel")
-    ax.plot(t, [c["wheels"][1] for c in cycles], color="tab:orange", linewidth=1.2, label="left wheel")
+    for k, label, colour in ((0, "right wheel", "tab:blue"), (1, "left wheel", "tab:orange")):
+        ax.plot(t, [c["wheels"][k] for c in cycles], color=colour, linewidth=1.2, label=label)
     ax.axhline(0.0, color="gray", linewidth=0.6)
     ax.set_ylabel("wheel cmd (rad/s)")
     ax.legend(loc="upper right", fontsize=7, ncol=2)
@@ -170,7 +170,8 @@ def plot_log(log: LogContents, png_path: str | Path) -> Path:
                               [c["pose"]["y"] for c in cycles], [c["mode"] for c in cycles])
     handles = draw_targets(ax_map, header.get("start"), header.get("waypoints", []),
                            navigator.get("goal_tolerance_m"))
-    ax_map.legend(handles=mode_legend(drawn) + handles, loc="best", fontsize=8)
+    ax_map.legend(handles=mode_legend(drawn) + handles, loc="upper center", fontsize=8, ncol=4,
+                  bbox_to_anchor=(0.5, -0.07))
     ax_map.set_title("estimated path (controller's belief)")
     draw_distances(ax_dist, cycles, navigator.get("obstacle_threshold_m"))
     draw_wheels(ax_wheels, cycles)
