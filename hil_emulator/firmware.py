@@ -169,8 +169,9 @@ class FirmwareModel:
         if key == "CAL":
             if not 1 <= value <= 4:
                 return self._event("BADVAL", value)
+            # The emulated CMPS03 always acknowledges the write of 255 to register 15; the
+            # plant's compass has no calibration state, so the write changes no reading.
             self._calibrating = value < 4
-            self.plant.calibrate_compass(value)
             return self._event("CAL", value)
         if key == "MAXRANGE":
             lo, hi = MAXRANGE_LIMITS_MM
@@ -202,6 +203,7 @@ class FirmwareModel:
             flags |= Status.CALIBRATING
         self._rx_bad_in_frame = 0
         self.counters.frames += 1
+        self.last_frame_seq = self._seq
         self.last_frame_seq = self._seq
         return self._send(
             SensorFrame(
