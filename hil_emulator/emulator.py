@@ -172,24 +172,33 @@ class Emulator:
         data = self.port.read()
         if not data:
             return
-        if self.port.host_baud() != self.baud:
-            if not self.baud_mismatch:
-                self._event("baud_mismatch", host_baud=self.port.host_baud(), baud=self.baud)
-            self.baud_mismatch = True
+        if self._check_baud():
             return  # at the wrong baud rate nothing the host sends is understood
-        self.baud_mismatch = False
         send_s = max(self.sim_s, self._host_now_s)
         self.rx.send(data, send_s)
         if any(r.message is not None and r.line[1:2].decode() in _ANSWER_TYPES
                for r in self._answers.feed(data)):
             self._awaiting_answer = False
 
+    def _check_baud(self) -> bool:
+        """True while the host's end is set to another baud rate than ours (event on change).
+
+        Asked whenever bytes cross, in both directions: a host that only listens must get
+        garbage too, and the host sets its rate just after it opens the port.
+        """
+        host_baud = self.port.host_baud()
+        mismatch = host_baud != self.baud
+        if mismatch and not self.baud_mismatch:
+            self._event("baud_mismatch", host_baud=host_baud, baud=self.baud)
+        self.baud_mismatch = mismatch
+        return mismatch
+
     def _write_host(self) -> None:
         until = math.inf if self.speed == "max" else self.sim_s
         data = self.tx.take(until)
         if not data:
             return
-        if self.baud_mismatch:
+        if self._check_baud():
             data = bytes(b ^ 0xA5 for b in data)  # what a wrong baud rate makes of the bytes
         self.port.write(data)
 
