@@ -55,13 +55,14 @@ class Host:
         self.seq = 0
         self._backlog: deque[tuple[float, Message]] = deque()
 
-    def send(self, *messages: tuple) -> None:
-        """Send messages, given as (class, field, ...) without seq, in one write."""
+    def send(self, *messages: tuple) -> bytes:
+        """Send messages, given as (class, field, ...) without seq, in one write; the bytes."""
         data = b""
         for kind, *fields in messages:
             data += encode(kind(self.seq, *fields))
             self.seq = (self.seq + 1) % SEQ_MODULO
         self.port.write(data)
+        return data
 
     def hello(self) -> None:
         """Send a V, as the controller does when no H has come."""
@@ -110,6 +111,23 @@ def answer_forward(host: Host, msg: Message) -> None:
     """The trivial controller: every sensor frame answered at once with the same M."""
     if isinstance(msg, SensorFrame):
         host.send((Motor, msg.seq, *FORWARD_US))
+
+
+def answer_with(schedule: dict[int, tuple],
+                pulses_us: tuple[int, int] = FORWARD_US) -> Callable[[Host, Message], None]:
+    """Every frame answered with an M of ``pulses_us``, plus ``schedule[t_ms]`` if any."""
+
+    def answer(host: Host, msg: Message) -> None:
+        if isinstance(msg, SensorFrame):
+            extra = (schedule[msg.t_ms],) if msg.t_ms in schedule else ()
+            host.send(*extra, (Motor, msg.seq, *pulses_us))
+
+    return answer
+
+
+def wire_ms(line: bytes, baud: int = 115200) -> float:
+    """Milliseconds ``line`` takes on the wire (8N1: 10 bits a byte)."""
+    return len(line) * 10 / baud * 1000.0
 
 
 @dataclass
