@@ -1,0 +1,61 @@
+"""HIL: the real controller process and the real emulator process on a pseudo-terminal.
+
+Each run is `ugv sim` at --speed max; outcomes come from the emulator's ground truth.
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from pi_controller.fieldlog import read_log
+
+SCENARIOS = ["ch6_scenario_1", "ch6_scenario_2", "ch6_scenario_3", "ch6_scenario_4",
+             "ch7_case_1", "lab"]
+
+
+def sim(tmp_path, scenario: str, *args: str) -> dict:
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "ugv", "sim", scenario, "--json",
+                           "--out", str(out), *args],
+                          capture_output=True, text=True, timeout=600, check=False)
+    assert proc.stdout, proc.stderr[-2000:]
+    summary = json.loads(proc.stdout.splitlines()[-1])
+    summary["out"] = out
+    summary["returncode"] = proc.returncode
+    return summary
+
+
+def assert_safe_arrival(summary: dict) -> None:
+    assert summary["reached"], summary
+    assert not summary["collided"], summary
+    assert summary["min_clearance_m"] > 0.02, summary
+    assert summary["returncode"] == 0
+    assert summary["pose_error_m"] < 0.3, summary
+
+
+@pytest.mark.parametrize("navigator", ["switch", "blend"])
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_reaches_goal_without_collision(tmp_path, scenario: str, navigator: str) -> None:
+    summary = sim(tmp_path, scenario, "--navigator", navigator)
+    assert_safe_arrival(summary)
+    assert summary["bad_lines"] == 0
+    assert summary["frames"] >= summary["cycles"] > 0
+
+
+@pytest.mark.parametrize("navigator", ["switch", "blend"])
+def test_reaches_goal_with_one_percent_of_bytes_corrupted(tmp_path, navigator: str) -> None:
+    summary = sim(tmp_path, "ch7_case_1", "--navigator", navigator, "--fault", "flip=0.01")
+    assert_safe_arrival(summary)
+    assert summary["bad_lines_host"] > 20 and summary["bad_lines_firmware"] > 10
+
+
+def test_reaches_goal_when_the_device_vanishes_for_two_seconds(tmp_path) -> None:
+    summary = sim(tmp_path, "lab", "--fault", "vanish=2@4")
+    assert_safe_arrival(summary)
+    log = read_log(next((summary["out"] / "log").glob("ugv-*.jsonl")))
+    names = [e["name"] for e in log.events]
+    assert "link_lost" in names and "reconnect" in names
+    assert names.index("link_lost") < names.index("reconnect") < names.index("goal")
+    assert summary["reconnects"] == 1
