@@ -169,8 +169,10 @@ class FirmwareModel:
         if key == "CAL":
             if not 1 <= value <= 4:
                 return self._event("BADVAL", value)
-            # The emulated CMPS03 always acknowledges the write of 255 to register 15; the
-            # plant's compass has no calibration state, so the write changes no reading.
+            try:
+                self.plant.calibrate_compass(value)
+            except ValueError:
+                return self._event("BADVAL", value)
             self._calibrating = value < 4
             return self._event("CAL", value)
         if key == "MAXRANGE":

@@ -146,6 +146,10 @@ class Plant:
         """True while the vehicle is within the scenario's tolerance of the final goal."""
         return self.goal_distance_m <= self.scenario.goal_tolerance_m
 
+    def calibrate_compass(self, point: int) -> None:
+        """The firmware's CMPS03 calibration write at ``point`` 1..4, at the current heading."""
+        self.compass.calibrate(point, self.vehicle.theta)
+
     def truth(self) -> dict:
         """JSON-able ground truth now (SI units: m, rad, s, m/s, rad/s, V, A)."""
         veh, t = self.vehicle, self.t_s

@@ -260,6 +260,30 @@ class Compass:
     def __init__(self, params: CompassParams, rng: np.random.Generator) -> None:
         self.params = params
         self._rng = rng
+        self._samples: list[tuple[float, float]] = []
+        self._correction = (0.0, 0.0)
+
+    def _field(self, theta: float) -> tuple[float, float]:
+        """The horizontal field the sensor sees in the body frame (earth field unit + hard iron)."""
+        p = self.params
+        return math.sin(theta) + p.hard_iron_x, math.cos(theta) + p.hard_iron_y
+
+    def calibrate(self, point: int, theta: float) -> None:
+        """The CMPS03's calibration write (255 to register 15) at ``point`` 1..4, facing θ (rad).
+
+        The part samples its field at each of the four points; after the fourth it removes the
+        mean of the four samples, which is the hard-iron field when the points are the four
+        cardinal directions. Point 1 starts a new calibration. Points out of order raise
+        ValueError (the firmware answers BADVAL before writing).
+        """
+        if point == 1:
+            self._samples = []
+        if point != len(self._samples) + 1:
+            raise ValueError(f"calibration point {point} out of order")
+        self._samples.append(self._field(theta))
+        if point == 4:
+            self._correction = (sum(x for x, _ in self._samples) / 4.0,
+                                sum(y for _, y in self._samples) / 4.0)
 
     def true_heading_deg(self, theta: float) -> float:
         """Ideal compass heading (°, clockwise from north = +y, [0, 360)) for world θ (rad)."""
@@ -271,9 +295,11 @@ class Compass:
         noise = self._rng.normal(0.0, p.noise_sd_deg) if p.noise_sd_deg > 0.0 else 0.0
         if faults.compass_fault:
             return None
-        # earth field (horizontal, unit, pointing north) in the body frame, plus hard iron
-        bx = math.sin(theta) + p.hard_iron_x
-        by = math.cos(theta) + p.hard_iron_y
+        # earth field (horizontal, unit, pointing north) in the body frame, plus hard iron,
+        # less what the last four-point calibration found
+        bx, by = self._field(theta)
+        bx -= self._correction[0]
+        by -= self._correction[1]
         psi = math.degrees(math.atan2(by, bx)) + p.offset_deg + noise
         return round(psi * 10.0) % 3600
 

@@ -326,3 +326,22 @@ def test_encoders_count_wrap_and_stick() -> None:
     faults.encoder_stuck["right"] = False
     left, _ = enc.read((huge, 0.0), faults)
     assert left == -(2**31) + 5
+
+
+def test_four_point_calibration_removes_the_hard_iron_error() -> None:
+    compass = Compass(CompassParams(noise_sd_deg=0.0, hard_iron_x=0.3, hard_iron_y=-0.2),
+                      np.random.default_rng(0))
+    faults = SensorFaults()
+    east = 0.0  # world θ = 0 faces east: a true heading of 90°
+    assert abs(compass.read(east, faults) - 900) > 100
+    for point, heading_deg in enumerate((0.0, 90.0, 180.0, 270.0), start=1):
+        compass.calibrate(point, math.radians(90.0 - heading_deg))
+    for heading_deg in (0.0, 45.0, 90.0, 200.0, 300.0):
+        reading = compass.read(math.radians(90.0 - heading_deg), faults)
+        assert abs((reading - heading_deg * 10 + 1800) % 3600 - 1800) <= 1
+
+
+def test_calibration_points_out_of_order_are_refused() -> None:
+    compass = Compass(CompassParams(), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="out of order"):
+        compass.calibrate(2, 0.0)
