@@ -294,7 +294,9 @@ class Emulator:
         if self.trace:
             self.trace.write({"type": "frame", "t": t_s, "seq": self.firmware.last_frame_seq,
                               "boot": self.firmware.boot_count,
-                              "failsafe": self.firmware.failsafe, "truth": self.plant.truth()})
+                              "failsafe": self.firmware.failsafe,
+                              "last_command_t": self.firmware.last_command_s,
+                              "truth": self.plant.truth()})
 
     def _event(self, name: str, **fields: object) -> None:
         record = {"type": "event", "t": self.sim_s, "event": name, **fields}

@@ -73,7 +73,7 @@ class FirmwareModel:
         self._seq = 0
         self._epoch_s = t_s
         self._reader = StreamDecoder(accept=types_sent_by(Sender.HOST))
-        self._last_command_s = t_s
+        self.last_command_s = t_s
         self._failsafe = True
         self._watchdog = watchdog
         self._calibrating = False
@@ -106,7 +106,7 @@ class FirmwareModel:
         """Simulated time of the next thing the firmware does by itself."""
         if not self.running:
             return self._boot_at_s
-        deadline = self._last_command_s + FAILSAFE_TIMEOUT_S
+        deadline = self.last_command_s + FAILSAFE_TIMEOUT_S
         return min(self._next_frame_s, deadline) if not self._failsafe else self._next_frame_s
 
     def run_until(self, t_s: float) -> list[bytes]:
@@ -120,7 +120,7 @@ class FirmwareModel:
                 out.append(self._event("WDT", 1))
         if not self.running:
             return out
-        if not self._failsafe and t_s >= self._last_command_s + FAILSAFE_TIMEOUT_S:
+        if not self._failsafe and t_s >= self.last_command_s + FAILSAFE_TIMEOUT_S:
             self._failsafe = True
             self.counters.failsafe_entries += 1
             self.plant.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
@@ -148,7 +148,7 @@ class FirmwareModel:
     def _handle(self, msg, t_s: float) -> list[bytes]:
         if isinstance(msg, Motor | Stop):
             self.counters.commands += 1
-            self._last_command_s = t_s
+            self.last_command_s = t_s
             if isinstance(msg, Motor):
                 self.plant.set_pulses(msg.s1_us, msg.s2_us)
             else:
