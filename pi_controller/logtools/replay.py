@@ -18,6 +18,7 @@ command never went out, and no cycle was recorded); the frames after it never re
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections import deque
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,7 @@ from typing import Any
 from pi_controller.config import Config
 from pi_controller.core import ControlCore, Cycle
 from pi_controller.estimator import Pose
-from pi_controller.fieldlog import LogContents, plain, read_log
+from pi_controller.fieldlog import FLOAT_DECIMALS, LogContents, plain, read_log
 from protocol import (
     Hello,
     Motor,
@@ -92,7 +93,23 @@ def core_from_header(header: dict[str, Any]) -> ControlCore:
         x, y, theta = header["start"]
     except (KeyError, TypeError, ValueError) as error:
         raise ReplayError(f"the log header cannot rebuild the controller: {error}") from None
-    return ControlCore(config, waypoints, Pose(float(x), float(y), float(theta)))
+    return ControlCore(config, waypoints, Pose(float(x), float(y), start_heading_rad(theta)))
+
+
+def start_heading_rad(logged_rad: float) -> float:
+    """The start heading `ugv run` used, from the header's value rounded to µrad.
+
+    ``--start`` takes the heading in degrees and the log rounds the radians to
+    :data:`~pi_controller.fieldlog.FLOAT_DECIMALS` decimals, which shifts every later estimate
+    by up to 0.5 µrad. The operator's value is the shortest decimal number of degrees that
+    rounds to the logged radians (45 for 0.785398); if none within 6 decimals does, the logged
+    value is used as it is.
+    """
+    for digits in range(FLOAT_DECIMALS + 1):
+        degrees = round(math.degrees(logged_rad), digits)
+        if round(math.radians(degrees), FLOAT_DECIMALS) == logged_rad:
+            return math.radians(degrees)
+    return float(logged_rad)
 
 
 def replay(log: LogContents, path: Path) -> ReplayResult:

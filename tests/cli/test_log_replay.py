@@ -1,0 +1,100 @@
+"""`ugv log replay` on a real `ugv sim` run: OK as recorded, the first divergence when tampered."""
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from pi_controller.logtools.replay import replay_log, start_heading_rad
+from protocol import Motor, decode, encode
+from ugv.cli import main as ugv_main
+
+
+def log_lines(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def write_lines(path: Path, records: list[dict]) -> None:
+    path.write_text("".join(json.dumps(r, separators=(",", ":")) + "\n" for r in records))
+
+
+def motor_lines(records: list[dict]) -> list[int]:
+    """Indices of the recorded M lines."""
+    return [k for k, r in enumerate(records)
+            if r["kind"] == "raw" and r["dir"] == "tx" and r["line"].startswith("$M,")]
+
+
+def test_replay_of_a_real_run_reproduces_every_command(sim_run,
+                                                       capsys: pytest.CaptureFixture[str]
+                                                       ) -> None:
+    records = log_lines(sim_run.log)
+    result = replay_log(sim_run.log)
+    assert result.ok and result.divergence is None
+    assert result.compared == len(motor_lines(records)) == sim_run.summary["cycles"]
+    assert ugv_main(["log", "replay", str(sim_run.log)]) == 0
+    assert capsys.readouterr().out.startswith(f"OK: {result.compared} motor commands")
+
+
+def test_a_tampered_command_is_the_first_divergence(sim_run, tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    records = log_lines(sim_run.log)
+    tampered_at = motor_lines(records)[40]
+    original = decode(records[tampered_at]["line"].encode())
+    changed = Motor(original.seq, original.ack, original.s1_us + 7, original.s2_us)
+    records[tampered_at]["line"] = encode(changed)[:-1].decode()  # a valid line, CRC and all
+    later = motor_lines(records)[60]  # a second change must not be the one reported
+    records[later]["line"] = records[later]["line"].replace("$M,", "$M,1")
+    path = tmp_path / sim_run.log.name
+    write_lines(path, records)
+    cycle_index = sum(1 for r in records[:tampered_at] if r["kind"] == "cycle")
+
+    result = replay_log(path)
+    assert not result.ok
+    assert result.compared == cycle_index == 40
+    divergence = result.divergence
+    assert divergence.index == 40
+    assert divergence.frame_seq == original.ack
+    assert divergence.fields == {"s1_us": (original.s1_us + 7, original.s1_us)}
+    assert divergence.recorded == encode(changed)[:-1]
+    assert divergence.replayed == encode(original)[:-1]
+    assert divergence.record_fields == []  # the controller's decision itself is as recorded
+
+    assert ugv_main(["log", "replay", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert "DIVERGED after 40 matching commands" in out
+    assert f"cycle 40 (frame seq {original.ack})" in out
+    assert f"s1_us {original.s1_us + 7} -> {original.s1_us}" in out
+
+
+def test_a_changed_controller_setting_diverges(sim_run, tmp_path: Path) -> None:
+    """The header's config rebuilds the controller: a different tuning shows as a divergence
+    at the first cycle where the obstacle threshold matters, not before."""
+    records = log_lines(sim_run.log)
+    records[0]["config"]["navigator"]["obstacle_threshold_m"] = 0.3
+    path = tmp_path / sim_run.log.name
+    write_lines(path, records)
+    result = replay_log(path)
+    assert not result.ok
+    cycles = [r for r in records if r["kind"] == "cycle"]
+    first_oa = next(k for k, c in enumerate(cycles) if c["mode"] == "oa")
+    assert result.divergence.index == first_oa
+    assert "mode" in result.divergence.record_fields
+
+
+def test_replay_of_a_killed_run_checks_what_was_logged(sim_run, tmp_path: Path) -> None:
+    text = sim_run.log.read_bytes()
+    cut = len(text) // 2
+    path = tmp_path / sim_run.log.name
+    path.write_bytes(text[:cut] + text[cut:].split(b"\n", 1)[0][:20])
+    result = replay_log(path)
+    assert result.ok and result.truncated
+    records = [json.loads(line) for line in text[:cut].split(b"\n")[:-1]]
+    assert result.compared == sum(1 for r in records if r["kind"] == "cycle")
+
+
+def test_the_start_heading_is_recovered_from_its_rounded_log_value() -> None:
+    for degrees in (45.0, 30.0, -12.5, 0.0, 179.9):
+        logged = round(math.radians(degrees), 6)
+        assert start_heading_rad(logged) == math.radians(degrees)
+    assert start_heading_rad(0.1234567) == 0.1234567  # no short decimal of degrees fits
