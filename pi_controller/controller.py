@@ -5,6 +5,10 @@ backoff on a vanished device), the field log (a record per cycle with compute ti
 frame→command latency, raw lines, events) and the stale-link rule: no valid frame for
 ``link.stale_limit_s`` is an event, and the vehicle is held stopped (X every stale period)
 until frames return.
+
+The :class:`~pi_controller.supervisor.Supervisor` (from the config unless given) gets READY=1
+after the first handshake and a watchdog keep-alive every cycle; while its e-stop is latched
+every frame is answered by Stop (``X``) instead of a motor command.
 """
 
 import time
@@ -16,6 +20,7 @@ from pi_controller.core import ControlCore, Cycle
 from pi_controller.errors import PortError
 from pi_controller.fieldlog import FieldLog
 from pi_controller.link import HandshakeError, Link
+from pi_controller.supervisor import Supervisor
 from protocol import Event, Hello, SensorFrame, Stop
 
 EXIT_REACHED, EXIT_ERROR, EXIT_GAVE_UP, EXIT_STOPPED = 0, 1, 2, 3
@@ -41,7 +46,8 @@ class Controller:
 
     def __init__(self, config: Config, core: ControlCore, link: Link, log: FieldLog,
                  progress: Callable[[Cycle], None] | None = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 supervisor: Supervisor | None = None) -> None:
         self.config = config
         self.core = core
         self.link = link
@@ -52,6 +58,7 @@ class Controller:
         self.cycles = 0
         self.reconnects = 0
         self.last: Cycle | None = None
+        self.supervisor = supervisor or Supervisor.from_config(config, log, clock=clock)
 
     def stop(self) -> None:
         """Ask the loop to end after the current cycle (signal handlers call this)."""
@@ -59,10 +66,20 @@ class Controller:
 
     def run(self) -> RunOutcome:
         """Connect, then drive until done. Raises HandshakeError when the first connect fails."""
+        try:
+            return self._drive()
+        except BaseException:
+            self.supervisor.finished("fault")
+            raise
+        finally:
+            self.supervisor.close()
+
+    def _drive(self) -> RunOutcome:
         pending = self._connect(first=True)
         stale = False
         last_frame = self.clock()
         while not self.stopping:
+            self.supervisor.tick()
             try:
                 messages = pending or self.link.receive(self.config.link.stale_limit_s / 5)
                 pending = []
@@ -74,6 +91,7 @@ class Controller:
                     if stale:
                         stale = False
                         self.log.event("link_fresh")
+                        self.supervisor.link_up()
                     if cycle.decision.finished:
                         self.link.send(Stop(0))
                         self.log.event(cycle.decision.mode, t=cycle.t_s,
@@ -83,10 +101,12 @@ class Controller:
                     if not stale:
                         stale = True
                         self.log.event("link_stale", after_s=self.clock() - last_frame)
+                        self.supervisor.link_down("no sensor frames")
                     self.link.send(Stop(0))
                     last_frame = self.clock()
             except PortError as error:
                 self.log.event("link_lost", error=str(error))
+                self.supervisor.link_down(str(error))
                 pending = self._reconnect()
         return self._outcome("stopped")
 
@@ -95,7 +115,7 @@ class Controller:
             started = time.perf_counter()
             received = self.clock()
             cycle = self.core.on_frame(msg)
-            self.link.send(cycle.command(0))
+            self.link.send(Stop(0) if self.supervisor.hold_stop() else cycle.command(0))
             compute_us = (time.perf_counter() - started) * 1e6
             record = cycle.record()
             record["compute_us"] = compute_us
@@ -118,6 +138,7 @@ class Controller:
         self.link.open()
         hello, rest = self.link.handshake()
         self.core.on_hello(hello)
+        self.supervisor.connected(hello)
         self.log.event("handshake", firmware=hello.firmware, version=hello.version,
                        protocol=hello.protocol, boot=hello.boot, first=first)
         return rest
@@ -127,6 +148,7 @@ class Controller:
         cfg = self.config.link
         delay = cfg.reconnect_backoff_s
         while not self.stopping:
+            self.supervisor.tick()
             time.sleep(delay)
             try:
                 rest = self._connect(first=False)
@@ -144,4 +166,5 @@ class Controller:
         reader = self.link.reader
         self.log.event("link_counters", bad_lines=reader.bad_lines,
                        counters=dict(reader.counters))
+        self.supervisor.finished(status)
         return RunOutcome(status, self.cycles, self.reconnects, self.last)
