@@ -137,7 +137,7 @@ def plot_run(scenario: Scenario, trace_path: str | Path, log_path: str | Path,
                                label=f"collision at {hit['t']:.1f} s")
     ax_map.legend(handles=mode_legend(drawn) + handles, loc="upper center", fontsize=8, ncol=4,
                   bbox_to_anchor=(0.5, -0.07), title="true path by mode", title_fontsize=8)
-    ax_map.set_title(f"{scenario.name}: {scenario.description}", fontsize=10)
+    ax_map.set_title(": ".join(filter(None, (scenario.name, scenario.description))), fontsize=10)
 
     navigator = log.header.get("config", {}).get("navigator", {})
     draw_distances(ax_dist, cycles, navigator.get("obstacle_threshold_m"))
