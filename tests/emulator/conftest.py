@@ -39,8 +39,8 @@ from protocol.messages import SEQ_MODULO, Sender
 BOOT_S = 0.2
 """Boot delay (s) of the test sessions: short, so tests are fast."""
 
-FORWARD_US = (1700, 1500)
-"""The responder's fixed command: S1 1700 µs, S2 idle (the lab vehicle drives)."""
+FORWARD_US = (1650, 1650)
+"""The responder's fixed command: both motors forward (the lab's Sabertooth is independent)."""
 
 SESSION_WALL_LIMIT_S = 30.0
 """A session that has not ended after this many wall seconds is a hung test."""
