@@ -2,6 +2,18 @@
 
 namespace rangers {
 
+namespace {
+
+// Microseconds from `since` to `now`, 0 when `since` is later. The ISR timestamps edges at any
+// moment, so an edge captured after the pass read its clock (during the compass read or the
+// frame) is newer than now_us; plain now - since would wrap to ~4e9 us and read as a timeout.
+inline uint32_t elapsed_us(uint32_t now, uint32_t since) {
+    const int32_t d = static_cast<int32_t>(now - since);
+    return d > 0 ? static_cast<uint32_t>(d) : 0u;
+}
+
+}  // namespace
+
 void Sweep::begin(uint32_t now_us, uint16_t max_range_mm, bool median) {
     *this = Sweep();
     if (!set_max_range_mm(max_range_mm)) max_range_mm_ = MAX_MM;
@@ -38,7 +50,7 @@ void Sweep::poll(uint32_t now_us, const Echo& echo) {
         if (echo.rose) {
             state_ = State::WaitFall;
             rise_us_ = echo.rise_us;
-        } else if (now_us - rise_us_ > RISE_TIMEOUT_US) {
+        } else if (elapsed_us(now_us, rise_us_) > RISE_TIMEOUT_US) {
             finish(NO_ECHO);
             return;
         }
@@ -53,7 +65,7 @@ void Sweep::poll(uint32_t now_us, const Echo& echo) {
                 const uint32_t mm = mm_for_echo_us(width_us);
                 finish(static_cast<uint16_t>(mm < MIN_MM ? MIN_MM : mm));
             }
-        } else if (now_us - rise_us_ > limit_us) {
+        } else if (elapsed_us(now_us, rise_us_) > limit_us) {
             finish(NO_ECHO);  // beyond the maximum range: stop waiting
         }
     }

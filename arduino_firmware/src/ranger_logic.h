@@ -48,7 +48,8 @@ class Sweep {
     // Begin the slot of next(): echo_high is its echo line now. Returns true if the caller must
     // trigger it now and capture its edges; false if its line is stuck high (fault, no echo).
     bool start(uint32_t now_us, bool echo_high);
-    // Call every pass with the edges captured since the last call.
+    // Call every pass with the edges captured since the last call. now_us may be older than
+    // those edges (the pass reads its clock first, the ISR keeps capturing meanwhile).
     void poll(uint32_t now_us, const Echo& echo);
 
     // Latest reading of ranger i: NO_ECHO or MIN_MM..MAX_MM; median of the last three

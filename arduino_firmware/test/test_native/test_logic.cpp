@@ -192,6 +192,48 @@ TEST_CASE("ranger: median of three, no echo above every distance") {
     CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
 }
 
+TEST_CASE("ranger: an edge timestamped after the pass began is not a timeout") {
+    // The pass reads its clock first, then does the compass read and the frame; an echo that
+    // rises meanwhile carries a timestamp later than the pass's now_us. That must not look like
+    // an echo older than the maximum range (unsigned now - rise wraps to ~4e9 us).
+    rangers::Sweep sw;
+    uint32_t t = 1000000;
+    sw.begin(t, 4000, false);
+    CHECK(sw.start(t, false));
+    sw.poll(t + 400, rise(t + 460));  // rose 60 us after this pass took its clock
+    CHECK(sw.measuring());
+    sw.poll(t + 2000, NONE);
+    CHECK(sw.measuring());
+    sw.poll(t + 5600, fall(t + 5460));
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(0) == 850);
+
+    // Both edges newer than now (a very short echo during a long pass): still a distance.
+    t += 30000;
+    CHECK(sw.start(t, false));
+    sw.poll(t + 300, pulse(t + 460, t + 1048));  // 588 us = 99 mm
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(1) == 99);
+
+    // The same near the wrap of the 32-bit microsecond clock.
+    t = 0xFFFFFFFFu - 200;
+    t -= 30000;
+    sw.poll(t, NONE);
+    t += 30000;
+    CHECK(sw.start(t, false));
+    sw.poll(t + 100, rise(t + 450));  // the rise is past the wrap, now is not
+    CHECK(sw.measuring());
+    sw.poll(t + 5600, fall(t + 5450));
+    CHECK(sw.reading_mm(2) == 850);
+
+    // A timestamp newer than now does not stretch the rise window either.
+    t += 30000;
+    CHECK(sw.start(t, false));
+    sw.poll(t + 5001, NONE);
+    CHECK_FALSE(sw.measuring());
+    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
+}
+
 TEST_CASE("ranger conversion at 340 m/s") {
     CHECK(rangers::echo_us_for_mm(4000) == 23529);  // SPEC: 4 m => 23.5 ms
     CHECK(rangers::mm_for_echo_us(5882) == 999);
