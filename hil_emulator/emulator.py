@@ -196,8 +196,8 @@ class Emulator:
     def _write_host(self) -> None:
         until = math.inf if self.speed == "max" else self.sim_s
         data = self.tx.take(until)
-        if not data:
-            return
+        if not data or not self.connected:
+            return  # with the port closed the USB host discards what the board sends
         if self._check_baud():
             data = bytes(b ^ 0xA5 for b in data)  # what a wrong baud rate makes of the bytes
         self.port.write(data)

@@ -36,9 +36,9 @@ def test_host_hello_is_answered_and_reopening_resets_the_board(tmp_path, lab):
         host.close()
         wait_for_event(emu, "host_close")  # a reopen faster than the loop's poll is not seen
         host = Host(emu.path)
-        after = host.until(lambda m: isinstance(m, SensorFrame))
+        hello = host.until(lambda m: isinstance(m, Hello))[-1]  # a frame may be in flight
+        frame = host.until(lambda m: True)[-1]
         host.close()
-    hello, frame = after
-    assert isinstance(hello, Hello)
+    assert isinstance(frame, SensorFrame)
     assert (hello.seq, hello.boot) == (0, boot + 1)
     assert (frame.seq, frame.t_ms) == (1, round(BOOT_S * 1000))
