@@ -83,14 +83,13 @@ def test_a_changed_controller_setting_diverges(sim_run, tmp_path: Path) -> None:
 
 
 def test_replay_of_a_killed_run_checks_what_was_logged(sim_run, tmp_path: Path) -> None:
-    text = sim_run.log.read_bytes()
-    cut = len(text) // 2
+    lines = sim_run.log.read_bytes().split(b"\n")
+    cut = [k for k, line in enumerate(lines) if line.startswith(b'{"kind":"cycle"')][100]
     path = tmp_path / sim_run.log.name
-    path.write_bytes(text[:cut] + text[cut:].split(b"\n", 1)[0][:20])
+    path.write_bytes(b"\n".join(lines[:cut]) + b"\n" + lines[cut][:len(lines[cut]) // 2])
     result = replay_log(path)
     assert result.ok and result.truncated
-    records = [json.loads(line) for line in text[:cut].split(b"\n")[:-1]]
-    assert result.compared == sum(1 for r in records if r["kind"] == "cycle")
+    assert result.compared == 100  # the cycle cut in half was never recorded
 
 
 def test_the_start_heading_is_recovered_from_its_rounded_log_value() -> None:
