@@ -7,8 +7,7 @@ from pathlib import Path
 from hil_emulator.scenario import Scenario
 from hil_emulator.trace import read_trace
 from pi_controller.fieldlog import read_log
-
-MOVING_MODES = ("tr", "oa", "blend")
+from pi_controller.logtools.summary import NAVIGATING_MODES
 
 
 def rms_rate(values: list[float], times: list[float]) -> float:
@@ -25,7 +24,7 @@ def summarise(scenario: Scenario, trace_path: Path, log_path: Path) -> dict:
     end = trace.of_type("summary")[-1]
     log = read_log(log_path)
     cycles = log.cycles
-    modes = [c["mode"] for c in cycles if c["mode"] in MOVING_MODES]
+    modes = [c["mode"] for c in cycles if c["mode"] in NAVIGATING_MODES]
     switches = sum(1 for a, b in itertools.pairwise(modes) if a != b)
     poses = [(f["truth"]["pose"]["x"], f["truth"]["pose"]["y"]) for f in frames]
     path = sum(math.dist(a, b) for a, b in itertools.pairwise(poses))
