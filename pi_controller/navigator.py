@@ -12,9 +12,11 @@ Both follow a list of waypoints, stop at the last one within the goal tolerance,
 when boxed in (all three distances inside half the threshold) and resume ``boxed_in_wait_s``
 after the way clears, and give up after the time limit. After the obstacle weight falls it is
 held for ``obstacle_hold_s`` (an obstacle that left a side ranger's cone is still beside the
-body), and the rule bases' outputs are scaled to ``speed_fraction`` of the top wheel speed. Inputs are in the body frame (distances from the rangers,
-metres; "no echo" is the ranger's maximum range) and the world frame (pose, goal). Outputs
-are right/left wheel speeds in rad/s, forward positive. Rule bases whose outputs are pulse
+body), and the rule bases' outputs are scaled to ``speed_fraction`` of the top wheel speed.
+
+Inputs are in the body frame (distances from the rangers, metres; "no echo" is the ranger's
+maximum range) and the world frame (pose, goal). Outputs are right/left wheel speeds in rad/s,
+forward positive. Rule bases whose outputs are pulse
 widths (unit "us", 1000 µs forward fast … 2000 µs back fast, THESIS §5) are converted to
 wheel speeds with the same calibration the mapping uses, so one path serves both.
 """
