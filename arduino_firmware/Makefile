@@ -130,7 +130,7 @@ SIMAVR_BIN := $(BUILD)/simavr/smoke
 $(SIMAVR_BIN): tools/simavr/smoke.c
 	@mkdir -p $(@D)
 	@test -f /usr/include/simavr/sim_avr.h || { echo "simavr headers missing: apt-get install -y simavr libsimavr-dev libelf-dev"; exit 1; }
-	$(HOSTCC) -std=gnu11 -O2 -Wall -Wextra -Werror -I/usr/include/simavr $< -o $@ -lsimavr -lsimavrparts -lelf
+	$(HOSTCC) -std=gnu11 -O2 -Wall -Wextra -Werror -I/usr/include/simavr $< -o $@ -lsimavr -lsimavrparts -lelf -lm
 simavr: $(SIMAVR_BIN) uno
 
 clean:

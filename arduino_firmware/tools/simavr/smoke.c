@@ -5,13 +5,18 @@
  *
  * Parts: a CMPS03 at I2C 0x60 answering registers 2-3 (bearing 123.4 deg) and register 15
  * writes; three HC-SR04 rangers (echo 450 us after the trigger falls: left 5000 us = 850 mm,
- * front 7059 us = 1200 mm, right never); two quadrature encoders driven from 300 ms (left 40
- * counts forward, right 20 back); the host side of UART0 (115200 8N1).
+ * front 7059 us = 1200 mm, right 11765 us = 2000 mm until 800 ms, then no echo); two
+ * quadrature encoders driven from 600 ms, one edge per ms (left 40 counts forward, right 20
+ * back); the host side of UART0 (115200 8N1).
  * Timeline: boot, hello; 100-200 ms idle pulses measured; at 200 ms one M line (1250/1750);
  * 210-400 ms pulses measured; no further command, so the failsafe must trip 250 ms later;
  * 500-600 ms pulses measured again; at 600 ms a ping; the run ends at 1000 ms.
+ * Rangers: every frame, from each ranger's first echo on, must carry the distance of the echo
+ * generated (within 10 mm; the right one "-" after its first ping past 800 ms); full L/F/R
+ * sweeps at >= 10 Hz, pings >= 29 ms apart. Encoders: totals exactly the edges fed.
  * Prints one "check NAME: PASS|FAIL detail" line per check, "value NAME=..." lines, and the
  * closing line "N passed, N failed". Exit status 0 only if every check passed. */
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -248,8 +253,12 @@ typedef struct {
 static ranger_t ranger[3] = {
     {'D', 6, 0, 0, 0, 5000, NULL, 0},   /* left: trig D6 = PD6, echo A0 = PC0 */
     {'D', 7, 1, 0, 0, 7059, NULL, 0},   /* front: trig D7 = PD7, echo A1 = PC1 */
-    {'B', 0, 2, 0, 0, 0, NULL, 0},      /* right: trig D8 = PB0, echo A2 = PC2 */
+    {'B', 0, 2, 0, 0, 11765, NULL, 0},  /* right: trig D8 = PB0, echo A2 = PC2 */
 };
+#define ECHO_DELAY_US 450        /* trigger falls -> echo rises */
+#define RIGHT_SILENT_MS 800.0    /* from here on the right ranger hears nothing */
+/* Distance of an echo as the firmware computes it: 340 m/s, there and back. */
+static double echo_mm(uint32_t us) { return us * 0.17; }
 static double trigger_times[3][64];
 static int echo_busy;
 
@@ -279,9 +288,10 @@ static void trig_hook(struct avr_irq_t* irq, uint32_t value, void* param) {
         const int i = (int)(r - ranger);
         if (r->triggers < 64) trigger_times[i][r->triggers] = now_ms();
         r->triggers++;
-        if (r->echo_us && !echo_busy) {
+        const int silent = i == 2 && now_ms() >= RIGHT_SILENT_MS;
+        if (r->echo_us && !silent && !echo_busy) {
             echo_busy = 1;
-            avr_cycle_timer_register_usec(avr, 450, echo_high, r);
+            avr_cycle_timer_register_usec(avr, ECHO_DELAY_US, echo_high, r);
         }
     }
 }
@@ -290,11 +300,30 @@ static void trig_hook(struct avr_irq_t* irq, uint32_t value, void* param) {
 static avr_irq_t *enc_la, *enc_lb, *enc_ra, *enc_rb;
 static int enc_left_steps, enc_right_steps;   /* steps still to make, signed */
 static int enc_left_phase, enc_right_phase;   /* 0..3 in the order 00 10 11 01 */
+static double enc_left_done_ms = -1, enc_right_done_ms = -1;
+#define ENC_STEP_US 1000  /* the left run (40 ms) spans a trigger write to PORTD */
+
+/* The encoders drive their lines; the firmware also turns on the internal pull-ups there
+ * (INPUT_PULLUP). simavr 1.6 models a pull-up as a source that wins: every write to PORTD or
+ * DDRD (pinMode, or digitalWrite of the trigger pins D6/D7) re-raises each input pin whose
+ * PORT bit is 1 to high, whatever the harness drives. On the board the encoder's output wins
+ * over the ~35 kOhm pull-up. Declaring the driven levels as port D's "external" state
+ * (AVR_IOCTL_IOPORT_SET_EXTERNAL) makes simavr re-raise those instead, as the board would. */
+#define ENC_PORTD_MASK ((1u << 2) | (1u << 3) | (1u << 4) | (1u << 5))
+static uint8_t enc_levels;  /* the levels the harness drives on PD2..PD5 */
+
+static void enc_pin(avr_irq_t* irq, uint8_t level) {
+    const uint8_t bit = (uint8_t)(1u << irq->irq);
+    enc_levels = level ? (uint8_t)(enc_levels | bit) : (uint8_t)(enc_levels & ~bit);
+    avr_ioport_external_t ext = {.name = 'D', .mask = ENC_PORTD_MASK, .value = enc_levels};
+    avr_ioctl(avr, AVR_IOCTL_IOPORT_SET_EXTERNAL('D'), &ext);
+    avr_raise_irq(irq, level);
+}
 
 static void enc_drive(avr_irq_t* a, avr_irq_t* b, int phase) {
     static const uint8_t A[4] = {0, 1, 1, 0}, B[4] = {0, 0, 1, 1};
-    avr_raise_irq(a, A[phase]);
-    avr_raise_irq(b, B[phase]);
+    enc_pin(a, A[phase]);
+    enc_pin(b, B[phase]);
 }
 
 static avr_cycle_count_t enc_step(avr_t* a, avr_cycle_count_t when, void* param) {
@@ -305,14 +334,16 @@ static avr_cycle_count_t enc_step(avr_t* a, avr_cycle_count_t when, void* param)
         enc_left_phase = (enc_left_phase + 4 + dir) % 4;
         enc_drive(enc_la, enc_lb, enc_left_phase);
         enc_left_steps -= dir;
+        if (!enc_left_steps) enc_left_done_ms = now_ms();
     }
     if (enc_right_steps) {
         const int dir = enc_right_steps > 0 ? 1 : -1;
         enc_right_phase = (enc_right_phase + 4 + dir) % 4;
         enc_drive(enc_ra, enc_rb, enc_right_phase);
         enc_right_steps -= dir;
+        if (!enc_right_steps) enc_right_done_ms = now_ms();
     }
-    return (enc_left_steps || enc_right_steps) ? when + 200 * (F_CPU_HZ / 1000000) : 0;
+    return (enc_left_steps || enc_right_steps) ? when + ENC_STEP_US * (F_CPU_HZ / 1000000) : 0;
 }
 
 /* ---------------------------------------------------------------- run */
@@ -392,8 +423,8 @@ int main(int argc, char** argv) {
         avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(ranger[i].port), ranger[i].trig_pin),
                                 trig_hook, &ranger[i]);
     }
-    /* Encoders: D2/D4 left A/B, D3/D5 right A/B. INPUT_PULLUP reads high in simavr until the
-     * harness drives a pin, so drive all four low before the firmware starts. */
+    /* Encoders: D2/D4 left A/B, D3/D5 right A/B, all four driven low from the start (see
+     * enc_pin for why simavr must be told about them). */
     enc_la = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 2);
     enc_lb = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 4);
     enc_ra = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('D'), 3);
@@ -402,16 +433,6 @@ int main(int argc, char** argv) {
     enc_drive(enc_ra, enc_rb, 0);
 
     /* -------- boot and idle */
-    run_until(50);
-    /* After pinMode(INPUT_PULLUP) simavr reads the pins high whatever was driven before: drive
-     * them high, then low, so that harness and pins agree again (this may count; the checks
-     * below use the change of the totals from here on). */
-    avr_raise_irq(enc_la, 1);
-    avr_raise_irq(enc_lb, 1);
-    avr_raise_irq(enc_ra, 1);
-    avr_raise_irq(enc_rb, 1);
-    enc_drive(enc_la, enc_lb, 0);
-    enc_drive(enc_ra, enc_rb, 0);
     run_until(100);
     pulse_window(100, 200);
     run_until(200);
@@ -455,7 +476,8 @@ int main(int argc, char** argv) {
     const long enc_l0 = before ? atol(before->field[7]) : -999, enc_r0 = before ? atol(before->field[8]) : -999;
     enc_left_steps = 40;
     enc_right_steps = -20;
-    avr_cycle_timer_register_usec(avr, 200, enc_step, NULL);
+    const double enc_start_ms = now_ms();
+    avr_cycle_timer_register_usec(avr, ENC_STEP_US, enc_step, NULL);
     host_send("I,1,4242");
     run_until(end_ms);
     const line_t* pong = find('P', "4242", 600);
@@ -493,16 +515,23 @@ int main(int argc, char** argv) {
         const char* const* f = NULL;
         (void)f;
         printf("value last_frame=%s\n", last_frame->text);
-        /* Not yet asserted: under simavr the echo capture misses echoes (front always, left in
-         * some sweeps; see README "Known issues"). Reported for the record. */
-        printf("value ranger_left=%s (want 850) ranger_front=%s (want 1200)\n", last_frame->field[3], last_frame->field[4]);
+        printf("value ranger_left=%s ranger_front=%s ranger_right=%s\n", last_frame->field[3], last_frame->field[4],
+               last_frame->field[5]);
         check(!strcmp(last_frame->field[5], "-"), "ranger_right_no_echo", "right=%s", last_frame->field[5]);
+        /* Totals: exactly the edges fed, in both directions. Nothing moved before 600 ms, while
+         * the trigger pins D6/D7 on PORTD were written every sweep. */
+        check(enc_l0 == 0 && enc_r0 == 0, "encoder_still_before_run", "left %ld right %ld before any edge", enc_l0, enc_r0);
         const long dl = atol(last_frame->field[7]) - enc_l0, dr = atol(last_frame->field[8]) - enc_r0;
-        /* Direction is asserted; the exact count is not yet (2 edges of each run are lost under
-         * simavr, see README "Known issues"). */
         printf("value encoder_left_delta=%ld (want 40) encoder_right_delta=%ld (want -20)\n", dl, dr);
-        check(dl >= 36 && dl <= 40, "encoder_left_forward", "enc_left %ld -> %s", enc_l0, last_frame->field[7]);
-        check(dr <= -16 && dr >= -20, "encoder_right_back", "enc_right %ld -> %s", enc_r0, last_frame->field[8]);
+        check(dl == 40, "encoder_left_forward", "enc_left %ld -> %s (fed +40)", enc_l0, last_frame->field[7]);
+        check(dr == -20, "encoder_right_back", "enc_right %ld -> %s (fed -20)", enc_r0, last_frame->field[8]);
+        int portd_writes = 0;  /* left/front triggers (PORTD) while the left encoder ran */
+        for (int i = 0; i < 2; ++i)
+            for (int k = 0; k < ranger[i].triggers && k < 64; ++k)
+                if (trigger_times[i][k] > enc_start_ms && trigger_times[i][k] < enc_left_done_ms) ++portd_writes;
+        check(enc_left_done_ms > 0 && enc_right_done_ms > 0 && portd_writes > 0, "encoder_run_spans_trigger",
+              "left run %.1f-%.1f ms with %d trigger(s) on PORTD, right run done %.1f ms", enc_start_ms,
+              enc_left_done_ms, portd_writes, enc_right_done_ms);
         const unsigned fl = (unsigned)strtoul(last_frame->field[9], NULL, 16);
         check(fl & 0x01, "frame_failsafe_flag", "flags=%s", last_frame->field[9]);
         check(!(fl & 0x40), "no_loop_overrun", "flags=%s", last_frame->field[9]);
@@ -538,6 +567,61 @@ int main(int argc, char** argv) {
     }
     check(n >= 25 && spacing_ok, "ranger_pings_29ms_apart", "%d pings", n);
     check(order_ok, "ranger_order_lfr", "left, front, right");
+
+    /* Full sweeps: from one left ping to the next, at most 100 ms (>= 10 Hz). */
+    double sweep_max = 0, sweep_sum = 0;
+    const int sweeps = ranger[0].triggers < 64 ? ranger[0].triggers - 1 : 63;
+    for (int k = 0; k < sweeps; ++k) {
+        const double d = trigger_times[0][k + 1] - trigger_times[0][k];
+        if (d > sweep_max) sweep_max = d;
+        sweep_sum += d;
+    }
+    check(sweeps >= 8 && sweep_max <= 100.0, "ranger_sweep_10hz", "%d sweeps, longest %.2f ms (%.2f Hz), mean %.2f Hz",
+          sweeps, sweep_max, sweep_max > 0 ? 1000.0 / sweep_max : 0, sweep_sum > 0 ? 1000.0 * sweeps / sweep_sum : 0);
+
+    /* Readings: every frame, once a ranger's first echo has ended (plus a pass), carries the
+     * distance of the echo generated, within 10 mm. The right ranger hears nothing from
+     * RIGHT_SILENT_MS on: from the end of the rise window of its first ping after that, it
+     * must read "-"; before, its last echo. The frame's own t_ms is when its readings were taken. */
+    double silent_from = 1e9;
+    for (int k = 0; k < ranger[2].triggers && k < 64; ++k)
+        if (trigger_times[2][k] >= RIGHT_SILENT_MS) {
+            silent_from = trigger_times[2][k];
+            break;
+        }
+    int checked[3] = {0, 0, 0}, wrong[3] = {0, 0, 0}, none_checked = 0, none_wrong = 0;
+    char first_wrong[3][96] = {"", "", ""};
+    for (int a = 0; a < line_count; ++a) {
+        const line_t* l = &lines[a];
+        if (!l->valid || strcmp(l->field[0], "S") || l->nfields != 10) continue;
+        const double t = atof(l->field[2]);
+        for (int i = 0; i < 3; ++i) {
+            if (!ranger[i].triggers) continue;
+            const double ready = trigger_times[i][0] + (ECHO_DELAY_US + ranger[i].echo_us) / 1000.0 + 1.0;
+            if (t < ready) continue;
+            const char* got = l->field[3 + i];
+            if (i == 2 && t >= silent_from) {
+                if (t < silent_from + 6.0) continue;  /* the 5 ms rise window, plus a pass */
+                ++none_checked;
+                if (strcmp(got, "-")) ++none_wrong;
+                continue;
+            }
+            ++checked[i];
+            const double want = echo_mm(ranger[i].echo_us);
+            if (!strcmp(got, "-") || fabs(atof(got) - want) > 10.0) {
+                if (!wrong[i]++) snprintf(first_wrong[i], sizeof first_wrong[i], "t=%.0f got %s", t, got);
+            }
+        }
+    }
+    static const char* const ranger_name[3] = {"left", "front", "right"};
+    for (int i = 0; i < 3; ++i) {
+        char name[40];
+        snprintf(name, sizeof name, "ranger_%s_distance", ranger_name[i]);
+        check(checked[i] >= 10 && wrong[i] == 0, name, "%d of %d frames off %.0f mm +- 10 %s", wrong[i], checked[i],
+              echo_mm(ranger[i].echo_us), first_wrong[i]);
+    }
+    check(none_checked >= 3 && none_wrong == 0, "ranger_right_silent_no_echo", "%d of %d frames not \"-\" after %.1f ms",
+          none_wrong, none_checked, silent_from);
     printf("value compass_calibrations=%d\n", compass.calibrations);
     printf("value lines=%d frames=%d\n", line_count, frames);
     if (uart_log) fclose(uart_log);
