@@ -64,9 +64,9 @@ def test_ch6_and_ch7_geometry() -> None:
             for o in sc.obstacles
             if isinstance(o.motion, ConstantVelocity)
         )
-        assert all(s < 0.8 for s in speeds)
+        assert all(s < 0.45 for s in speeds)
         if n == 1:
-            assert speeds == [0.40] * 6
+            assert speeds == [0.21] * 6
         if n == 4:
             assert sum(isinstance(o.motion, Static) for o in sc.obstacles) == 1
     ch7 = load_scenario("ch7_case_1")
