@@ -68,6 +68,7 @@ class Emulator:
         self._active: set[TimedFault] = set()
         self._host_now_s = 0.0
         self._awaiting_answer = False
+        self._silent_deadline: float | None = None  # wall deadline of the last unanswered frame
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
@@ -128,13 +129,19 @@ class Emulator:
 
     def _lock_step(self) -> None:
         """max speed: wait (wall clock) for the answer to the last frame, then jump ahead."""
-        deadline = time.monotonic() + FRAME_PERIOD_S
-        while self._awaiting_answer and not self._stop.is_set():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0 or not self.port.host_connected():
-                break
-            self.port.wait_readable(remaining)
-            self._read_host()
+        # Unanswered frames keep the real-time period on a fixed wall schedule (each deadline
+        # one period after the previous one), so the loop's own time does not stretch it.
+        if self._awaiting_answer:
+            now = time.monotonic()
+            deadline = (self._silent_deadline if self._silent_deadline is not None
+                        else now) + FRAME_PERIOD_S
+            while self._awaiting_answer and not self._stop.is_set():
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or not self.port.host_connected():
+                    break
+                self.port.wait_readable(remaining)
+                self._read_host()
+            self._silent_deadline = deadline if self._awaiting_answer else None
         self._awaiting_answer = False
         self.sim_s = max(self.sim_s, min(self._next_event_s(), self.until_s))
 
@@ -162,6 +169,7 @@ class Emulator:
         if connected and not self.connected:
             self._event("host_open", baud=self.port.host_baud())
             self.firmware.reset(self.sim_s)      # the Arduino resets when its port is opened
+            self._silent_deadline = None
             self.tx.clear()
             self.rx.clear()
         elif self.connected and not connected:
