@@ -16,7 +16,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "emulate": ("hil_emulator.cli", "impersonate the Arduino on a pseudo-terminal"),
     "run": ("pi_controller.run", "drive the vehicle to its goal over the serial link"),
     "sim": ("ugv.sim", "run a scenario: emulator and controller on a pseudo-terminal"),
+    "compare": ("ugv.compare", "switch against blend navigator on the shipped scenarios"),
     "config": ("pi_controller.config_check", "check a controller config file"),
+    "calibrate": ("pi_controller.calibrate", "calibrate the compass or the wheels into the config"),
     "doctor": ("pi_controller.doctor", "check the serial device, firmware, buses, config, logs"),
     "log": ("pi_controller.logtools.cli", "summarise, plot or replay a field log"),
 }

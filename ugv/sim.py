@@ -64,15 +64,17 @@ def controller_config(scenario: Scenario, port: str, navigator: str, rulebase: s
                    + "\n" for name, keys in sections.items())
 
 
-def run_sim(scenario: Scenario, args: argparse.Namespace, out: Path) -> dict:
-    """Run both processes; return the summary."""
+def run_sim(scenario: Scenario, out: Path, *, navigator: str = "switch",
+            rulebase: str = "vehicle", speed: str = "max", faults: list[str] | None = None,
+            plot: str | None = None) -> dict:
+    """Run both processes on ``scenario``, results into ``out``; return the summary."""
     out.mkdir(parents=True, exist_ok=True)
     trace = out / "trace.jsonl"
     log_dir = out / "log"
     link = Path(tempfile.mkdtemp(prefix="ugv-sim-")) / "tty"
     emulate = [sys.executable, "-m", "ugv", "emulate", scenario.source, "--link", str(link),
-               "--speed", args.speed, "--trace", str(trace), "--seed", str(scenario.seed),
-               *[f"--fault={f}" for f in args.fault]]
+               "--speed", speed, "--trace", str(trace), "--seed", str(scenario.seed),
+               *[f"--fault={f}" for f in faults or []]]
     emulator = subprocess.Popen(emulate, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True)
     try:
@@ -80,8 +82,7 @@ def run_sim(scenario: Scenario, args: argparse.Namespace, out: Path) -> dict:
         if not path:
             raise UGVError(f"the emulator did not start: {emulator.stderr.read().strip()}")
         config = out / "controller.toml"
-        config.write_text(controller_config(scenario, path, args.navigator, args.rulebase,
-                                            log_dir))
+        config.write_text(controller_config(scenario, path, navigator, rulebase, log_dir))
         waypoints = out / "waypoints.txt"
         waypoints.write_text("".join(f"{x},{y}\n" for x, y in scenario.waypoints))
         start = scenario.start
@@ -102,9 +103,9 @@ def run_sim(scenario: Scenario, args: argparse.Namespace, out: Path) -> dict:
     summary = summarise(scenario, trace, logs[-1])
     summary["controller_exit"] = controller.returncode
     (out / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    if args.plot:
+    if plot:
         from ugv.plot import plot_run  # matplotlib only when a plot is asked for
-        plot_run(scenario, trace, logs[-1], args.plot)
+        plot_run(scenario, trace, logs[-1], plot)
     return summary
 
 
@@ -117,7 +118,8 @@ def main(argv: list[str]) -> int:
     if args.seed is not None:
         scenario = dataclasses.replace(scenario, seed=args.seed)
     out = Path(args.out or f"out/sim-{scenario.name}")
-    summary = run_sim(scenario, args, out)
+    summary = run_sim(scenario, out, navigator=args.navigator, rulebase=args.rulebase,
+                      speed=args.speed, faults=args.fault, plot=args.plot)
     if args.json:
         print(json.dumps(summary, sort_keys=True))
     else:

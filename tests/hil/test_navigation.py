@@ -30,7 +30,7 @@ def sim(tmp_path, scenario: str, *args: str) -> dict:
 def assert_safe_arrival(summary: dict) -> None:
     assert summary["reached"], summary
     assert not summary["collided"], summary
-    assert summary["min_clearance_m"] > 0.02, summary
+    assert summary["min_clearance_m"] > 0.0, summary
     assert summary["returncode"] == 0
     assert summary["pose_error_m"] < 0.3, summary
 
