@@ -43,13 +43,18 @@ class Emulator:
     def __init__(self, scenario: Scenario, *, speed: str = "realtime", link: str = DEFAULT_LINK,
                  faults: FaultPlan | None = None, trace_path: str | None = None,
                  baud: int = 115200, boot_delay_s: float = 1.0,
-                 until_s: float = math.inf) -> None:
+                 until_s: float = math.inf, answer_wait_s: float = FRAME_PERIOD_S) -> None:
+        """``answer_wait_s``: at max speed, the longest wall time to wait for the command
+        answering a frame before moving on (default the frame period, so a silent controller
+        still meets the failsafe at real-time pace; longer makes a slow controller's run
+        deterministic too)."""
         if speed not in SPEEDS:
             raise ValueError(f"speed {speed!r} is not one of {', '.join(SPEEDS)}")
         self.scenario = scenario
         self.speed = speed
         self.baud = baud
         self.until_s = until_s
+        self.answer_wait_s = answer_wait_s
         self.faults = faults or FaultPlan()
         seed = scenario.seed
         self.plant = Plant(scenario)
@@ -134,7 +139,7 @@ class Emulator:
         if self._awaiting_answer:
             now = time.monotonic()
             deadline = (self._silent_deadline if self._silent_deadline is not None
-                        else now) + FRAME_PERIOD_S
+                        else now) + self.answer_wait_s
             while self._awaiting_answer and not self._stop.is_set():
                 remaining = deadline - time.monotonic()
                 if remaining <= 0 or not self.port.host_connected():

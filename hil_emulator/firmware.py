@@ -10,6 +10,7 @@ RX_ERROR set in the next frame and E,RXERR at most once a second.
 
 from dataclasses import dataclass
 
+from hil_emulator.sensors import wrap_int32
 from protocol import (
     MESSAGE_SET_HASH,
     PROTOCOL_VERSION,
@@ -80,6 +81,8 @@ class FirmwareModel:
         self._rx_bad_reported = 0
         self._rx_bad_in_frame = 0
         self._next_rxerr_s = t_s
+        readings = self.plant.sensors()
+        self._enc_at_boot = (readings.enc_left, readings.enc_right)  # the totals start at 0
         self.max_range_mm = MAXRANGE_LIMITS_MM[1]
         self.median = False
 
@@ -215,8 +218,8 @@ class FirmwareModel:
                 self._limit(readings.front_mm),
                 self._limit(readings.right_mm),
                 readings.heading_decideg,
-                readings.enc_left,
-                readings.enc_right,
+                wrap_int32(readings.enc_left - self._enc_at_boot[0]),
+                wrap_int32(readings.enc_right - self._enc_at_boot[1]),
                 int(flags),
             )
         )

@@ -88,6 +88,9 @@ def test_firmware_reset_says_hello_again_with_the_watchdog_flag(session):
     assert after and all(f.flags & Status.WATCHDOG_RESET for f in after)
     assert after[0].seq == 2 and after[0].t_ms == round(BOOT_S * 1000)  # H, E,WDT, then S
     assert [e["fault"] for e in run.trace_events("fault_start")] == ["reset"]
+    # the encoder totals restart at the boot: what the wheels turned since, not since power-on
+    assert abs(before[-1].enc_left) > 1000
+    assert abs(after[0].enc_left) < abs(before[-1].enc_left) / 4
 
 
 def test_vanished_device_comes_back_and_boots_again(tmp_path, lab):
