@@ -30,6 +30,7 @@ from hil_emulator.world import ClearanceMonitor, Footprint, World
 SPEED_BOUND_FACTOR = 1.5
 """Margin on the no-load top speed used as the clearance monitor's speed bound."""
 
+_PARTIAL_STEP_S = 1e-6  # resolution of partial integration steps, s
 _EPS = 1e-9
 
 
@@ -106,7 +107,9 @@ class Plant:
                 veh.run(whole)
                 self.t_s += whole * h
             else:
-                veh.run(1, end - self.t_s)
+                # a partial step, rounded to whole microseconds so its discretisation is
+                # cached like the full step's (the 0.5 µs this moves is far below the model)
+                veh.run(1, max(_PARTIAL_STEP_S, round(end - self.t_s, 6)))
                 self.t_s = end
             self._events()
         self._update_goal()

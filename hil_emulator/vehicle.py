@@ -53,7 +53,7 @@ from scipy.linalg import expm
 from hil_emulator.motor import MotorParams
 from hil_emulator.params import check, param
 
-_DISCRETISATION_CACHE_SIZE = 64
+_DISCRETISATION_CACHE_SIZE = 4096  # one per µs of partial step: all of them fit
 
 
 @dataclass(frozen=True)

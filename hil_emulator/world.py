@@ -30,8 +30,11 @@ when touching or overlapping: a collision). :class:`ClearanceMonitor` keeps the 
 whole run without computing every distance every step: a distance changes no faster than the
 relative speed bound (vehicle speed + yaw rate × footprint radius + obstacle speed), so after a
 check at distance d with the run's minimum m, the next check of that item is due no sooner than
-(d − m) / bound later (capped at ``MAX_SKIP_S``). No new minimum and no collision can be missed
-as long as the vehicle respects the speed bounds, which the plant derives from the motors.
+(d − m + tol) / bound later (capped at ``MAX_SKIP_S``), with the tolerance
+tol = ``CLEARANCE_TOLERANCE`` × d: no collision can be missed, and the minimum is exact to
+that share of itself (1 mm at 5 cm, 2 cm at 1 m), as long as the vehicle respects the speed
+bounds, which the plant derives from the motors. Without the tolerance, a vehicle closing on
+its own running minimum would be checked at every step.
 """
 
 from __future__ import annotations
@@ -47,6 +50,9 @@ from hil_emulator.vehicle import VehicleParams
 
 MAX_SKIP_S = 0.5
 """Longest interval (s) between two clearance checks of one item."""
+
+CLEARANCE_TOLERANCE = 0.02
+"""Relative accuracy of the recorded minimum clearance (of the clearance itself)."""
 
 
 @dataclass(frozen=True)
@@ -280,16 +286,15 @@ class Footprint:
 
     def wall_distance(self, bounds: Bounds, x: float, y: float, theta: float) -> float:
         """Distance (m) from the footprint to the nearest wall, negative when through it."""
+        # the rectangle's extent along each world axis, in closed form (no corner list)
         c, s = math.cos(theta), math.sin(theta)
-        xs, ys = [], []
-        for px, py in geometry.rectangle(x, y, c, s, self.front, self.back, self.half_width):
-            xs.append(px)
-            ys.append(py)
+        fc, bc, fs, bs = self.front * c, -self.back * c, self.front * s, -self.back * s
+        wx, wy = self.half_width * abs(s), self.half_width * abs(c)
         return min(
-            min(xs) - bounds.xmin,
-            bounds.xmax - max(xs),
-            min(ys) - bounds.ymin,
-            bounds.ymax - max(ys),
+            x + min(fc, bc) - wx - bounds.xmin,
+            bounds.xmax - x - max(fc, bc) - wx,
+            y + min(fs, bs) - wy - bounds.ymin,
+            bounds.ymax - y - max(fs, bs) - wy,
         )
 
 
@@ -393,7 +398,8 @@ class ClearanceMonitor:
                     d = ob.distance_to_polygon(t, poly)
                     self._record(t, d, f"obstacles[{i}]")
                 rate = self._rate + ob.speed
-            nxt[i] = t + min(MAX_SKIP_S, max(0.0, d - self.min_clearance_m) / rate)
+            slack = max(0.0, d - self.min_clearance_m) + CLEARANCE_TOLERANCE * max(0.0, d)
+            nxt[i] = t + min(MAX_SKIP_S, slack / rate)
         self._next_any = min(nxt)
 
     def clearance(self, t: float, x: float, y: float, theta: float) -> float:

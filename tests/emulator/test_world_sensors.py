@@ -345,3 +345,15 @@ def test_calibration_points_out_of_order_are_refused() -> None:
     compass = Compass(CompassParams(), np.random.default_rng(0))
     with pytest.raises(ValueError, match="out of order"):
         compass.calibrate(2, 0.0)
+
+
+def test_wall_distance_matches_the_footprint_corners_at_any_pose() -> None:
+    rng = np.random.default_rng(7)
+    for x, y, theta in zip(rng.uniform(-4, 4, 200), rng.uniform(-4, 4, 200),
+                           rng.uniform(-math.pi, math.pi, 200), strict=True):
+        corners = FOOTPRINT.polygon(x, y, theta)
+        expected = min(min(px for px, _ in corners) - BOUNDS.xmin,
+                       BOUNDS.xmax - max(px for px, _ in corners),
+                       min(py for _, py in corners) - BOUNDS.ymin,
+                       BOUNDS.ymax - max(py for _, py in corners))
+        assert FOOTPRINT.wall_distance(BOUNDS, x, y, theta) == pytest.approx(expected, abs=1e-12)
