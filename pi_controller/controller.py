@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from pi_controller.config import Config
-from pi_controller.core import ControlCore, Cycle
+from pi_controller.core import ControlCore, Cycle, with_heading
 from pi_controller.errors import PortError
 from pi_controller.fieldlog import FieldLog
 from pi_controller.link import HandshakeError, Link
@@ -47,7 +47,11 @@ class Controller:
     def __init__(self, config: Config, core: ControlCore, link: Link, log: FieldLog,
                  progress: Callable[[Cycle], None] | None = None,
                  clock: Callable[[], float] = time.monotonic,
-                 supervisor: Supervisor | None = None) -> None:
+                 supervisor: Supervisor | None = None,
+                 heading_source: Callable[[], int | None] | None = None) -> None:
+        """``heading_source``: reads the Pi's own compass (tenths of a degree, None on a
+        fault) for each frame, when ``estimator.compass = "pi-i2c"``; the cycle record then
+        carries that heading, which is how `ugv log replay` gets it back."""
         self.config = config
         self.core = core
         self.link = link
@@ -59,6 +63,7 @@ class Controller:
         self.reconnects = 0
         self.last: Cycle | None = None
         self.supervisor = supervisor or Supervisor.from_config(config, log, clock=clock)
+        self.heading_source = heading_source
 
     def stop(self) -> None:
         """Ask the loop to end after the current cycle (signal handlers call this)."""
@@ -114,6 +119,8 @@ class Controller:
         if isinstance(msg, SensorFrame):
             started = time.perf_counter()
             received = self.clock()
+            if self.heading_source is not None:
+                msg = with_heading(msg, self.heading_source())
             cycle = self.core.on_frame(msg)
             self.link.send(Stop(0) if self.supervisor.hold_stop() else cycle.command(0))
             compute_us = (time.perf_counter() - started) * 1e6

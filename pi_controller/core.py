@@ -14,7 +14,7 @@ from pi_controller.estimator import Pose, PoseEstimator
 from pi_controller.fuzzy import load_rulebase
 from pi_controller.mapping import PulseMapper
 from pi_controller.navigator import NO_ECHO_M, Decision, Navigator, NavigatorParams
-from protocol import Hello, Motor, SensorFrame
+from protocol import Hello, Motor, SensorFrame, Status
 
 FRAME_PERIOD_MS = 20
 _UINT32 = 2**32
@@ -45,6 +45,15 @@ class Cycle:
                 "waypoint": d.waypoint, "goal_distance": d.goal_distance_m,
                 "angle_deg": d.angle_deg, "wheels": [d.wr_radps, d.wl_radps],
                 "pulses": [self.s1_us, self.s2_us]}
+
+
+def with_heading(frame: SensorFrame, heading_decideg: int | None) -> SensorFrame:
+    """``frame`` with a heading read elsewhere (the Pi's own CMPS03, tenths of a degree, None
+    on a fault) in place of the firmware's, and its COMPASS_FAULT flag to match."""
+    flags = frame.flags & ~Status.COMPASS_FAULT
+    if heading_decideg is None:
+        flags |= Status.COMPASS_FAULT
+    return dataclasses.replace(frame, heading_decideg=heading_decideg, flags=flags)
 
 
 def distance_m(range_mm: int | None) -> float:

@@ -16,6 +16,7 @@ from pi_controller.estimator import Pose
 from pi_controller.fieldlog import FieldLog
 from pi_controller.link import Link
 from pi_controller.navigator import KINDS
+from pi_controller.pi_compass import open_compass
 from pi_controller.version import package_version
 
 
@@ -115,14 +116,18 @@ def main(argv: list[str]) -> int:
     with FieldLog.create(config.log.dir, header, max_bytes=config.log.max_bytes) as log:
         core = ControlCore(config, waypoints, start)
         link = Link(config.link, log, version=package_version())
+        compass = open_compass() if config.estimator.compass == "pi-i2c" else None
         controller = Controller(config, core, link, log,
-                                progress=None if args.quiet else Progress())
+                                progress=None if args.quiet else Progress(),
+                                heading_source=compass.read_decideg if compass else None)
         signal.signal(signal.SIGTERM, lambda *_: controller.stop())
         signal.signal(signal.SIGINT, lambda *_: controller.stop())
         try:
             outcome = controller.run()
         finally:
             link.close()
+            if compass is not None:
+                compass.close()
         if not args.quiet:
             print(file=sys.stderr)
         last = outcome.last

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from pi_controller.config import Config
-from pi_controller.core import ControlCore, Cycle
+from pi_controller.core import ControlCore, Cycle, with_heading
 from pi_controller.estimator import Pose
 from pi_controller.fieldlog import FLOAT_DECIMALS, LogContents, plain, read_log
 from protocol import (
@@ -115,6 +115,7 @@ def start_heading_rad(logged_rad: float) -> float:
 def replay(log: LogContents, path: Path) -> ReplayResult:
     """Replay a read log (``path`` names it in the result)."""
     core = core_from_header(log.header)
+    pi_compass = core.config.estimator.compass == "pi-i2c"  # headings came from the Pi's bus
     rx = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
     queue: deque[Hello | SensorFrame] = deque()  # received, not yet taken by the core
     answer: bytes | None = None  # the last line sent since the previous cycle record
@@ -137,7 +138,7 @@ def replay(log: LogContents, path: Path) -> ReplayResult:
             queue.clear()             # the rest of that batch never reached the core
             awaiting_hello = True
         elif kind == "cycle":
-            cycle = _next_cycle(core, queue)
+            cycle = _next_cycle(core, queue, record if pi_compass else None)
             if answer is not None and answer.startswith(b"$X,"):
                 held += 1  # the e-stop answered this frame with a stop
             else:
@@ -150,13 +151,20 @@ def replay(log: LogContents, path: Path) -> ReplayResult:
     return ReplayResult(path, compared, held, None, log.truncated)
 
 
-def _next_cycle(core: ControlCore, queue: deque[Hello | SensorFrame]) -> Cycle | None:
-    """Hand the queued messages to the core up to its next frame; that frame's cycle."""
+def _next_cycle(core: ControlCore, queue: deque[Hello | SensorFrame],
+                cycle_record: dict[str, Any] | None = None) -> Cycle | None:
+    """Hand the queued messages to the core up to its next frame; that frame's cycle.
+
+    With ``cycle_record`` the frame takes the heading that record logged (the Pi's own
+    compass, read during the run and not on the wire).
+    """
     while queue:
         msg = queue.popleft()
         if isinstance(msg, Hello):
             core.on_hello(msg)
         else:
+            if cycle_record is not None:
+                msg = with_heading(msg, cycle_record["frame"]["heading_decideg"])
             return core.on_frame(msg)
     return None
 
