@@ -22,8 +22,6 @@ import sys
 import time
 from collections.abc import Callable
 
-from scipy.integrate import solve_ivp
-
 from hil_emulator.plant import Plant
 from hil_emulator.scenario import load_scenario
 
@@ -86,15 +84,7 @@ def run_reference(seconds: float) -> None:
     for k, (s1, s2) in enumerate(commands(seconds)):
         st.set_pulses(s1, s2, k * FRAME_S)
         el, er = st.side_voltages(k * FRAME_S)
-        sol = solve_ivp(
-            lambda _t, s, el=el, er=er: veh.derivatives(s, el, er),
-            (0.0, FRAME_S),
-            state,
-            method="DOP853",
-            rtol=1e-8,
-            atol=1e-10,
-        )
-        state = list(sol.y[:, -1])
+        state = veh.reference_step(state, el, er, FRAME_S, rtol=1e-8, atol=1e-10)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -208,6 +208,16 @@ class Vehicle:
         il, ir = self.currents
         return [il, ir, self.v, self.omega, self.x, self.y, self.theta]
 
+    def reference_step(self, state: list[float], e_left: float, e_right: float,
+                       duration_s: float, rtol: float = 1e-10, atol: float = 1e-12) -> list[float]:
+        """``state`` after ``duration_s`` at held voltages (V), by scipy's DOP853 on
+        :meth:`derivatives`: the fine reference the fixed-step scheme is checked against."""
+        from scipy.integrate import solve_ivp  # only the tests and benchmarks need it
+
+        sol = solve_ivp(lambda _t, s: self.derivatives(s, e_left, e_right), (0.0, duration_s),
+                        state, method="DOP853", rtol=rtol, atol=atol)
+        return list(sol.y[:, -1])
+
     def derivatives(self, state: list[float], e_left: float, e_right: float) -> list[float]:
         """Full nonlinear model, per-motor form, for a reference integrator (solve_ivp).
 

@@ -208,15 +208,7 @@ def test_matches_fine_reference_integration(step_s: float) -> None:
     for left, right, duration in [(12, 12, 1.0), (12, -6, 1.5), (-12, 12, 2.0), (5, 9, 1.5)]:
         veh.set_voltages(left, right)
         veh.run(round(duration / step_s))
-        sol = solve_ivp(
-            lambda _t, s, el=left, er=right: veh.derivatives(s, el, er),
-            (0.0, duration),
-            state,
-            method="DOP853",
-            rtol=1e-10,
-            atol=1e-12,
-        )
-        state = list(sol.y[:, -1])
+        state = veh.reference_step(state, left, right, duration)
         worst = max(worst, math.hypot(veh.x - state[4], veh.y - state[5]))
         assert veh.theta == pytest.approx(state[6], abs=1e-4)
         assert veh.v == pytest.approx(state[2], abs=1e-5)
