@@ -244,7 +244,7 @@ class Emulator:
         for line in lines:
             self.tx.send(line, t_s)
         if lines and self.speed == "max":
-            self._host_now_s = max(self._host_now_s, self.tx._busy_until)
+            self._host_now_s = max(self._host_now_s, self.tx.idle_at_s)
             if any(line[1:2] == b"S" for line in lines) and self.connected:
                 self._awaiting_answer = True
 

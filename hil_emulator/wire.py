@@ -79,9 +79,10 @@ class Wire:
         self._busy_until = start + len(data) * self.byte_time_s
         self._pending.append((start + self.byte_time_s, bytearray(data)))
 
-    def transmission_time_s(self, n_bytes: int) -> float:
-        """Seconds that ``n_bytes`` take on this wire."""
-        return n_bytes * self.byte_time_s
+    @property
+    def idle_at_s(self) -> float:
+        """Simulated time at which the last byte sent so far has arrived, seconds."""
+        return self._busy_until
 
     def time_of_next(self, byte: int) -> float | None:
         """Simulated time at which the next ``byte`` (e.g. LF) pending on the wire arrives."""
