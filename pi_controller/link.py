@@ -112,10 +112,6 @@ class Link:
                 out.append(received.message)
         return out
 
-    def next_seq(self) -> int:
-        """The sequence number the next line will carry."""
-        return self._seq
-
     def send(self, msg: Message) -> bytes:
         """Send ``msg`` with the link's next sequence number (its own ``seq`` is replaced)."""
         line = encode(type(msg)(self._seq, *_fields(msg)))
