@@ -9,6 +9,7 @@ import sys
 
 from hil_emulator.emulator import SPEEDS, Emulator
 from hil_emulator.faults import FaultError, FaultPlan
+from hil_emulator.firmware import FRAME_PERIOD_S
 from hil_emulator.pty_port import DEFAULT_LINK
 from hil_emulator.scenario import ScenarioError, load_scenario
 
@@ -30,6 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="seconds from port open to hello (the bootloader), default 1.0")
     parser.add_argument("--fault", action="append", default=[], metavar="FAULT")
     parser.add_argument("--trace", metavar="FILE", help="write the ground-truth trace here")
+    parser.add_argument("--answer-wait", type=float, default=FRAME_PERIOD_S, metavar="S",
+                        help="max speed: longest wall time to wait for the answer to a frame "
+                             f"(default {FRAME_PERIOD_S} s, the frame period)")
     parser.add_argument("--until", type=float, default=math.inf, metavar="S",
                         help="stop after this many simulated seconds (default: until stopped)")
     return parser
@@ -47,7 +51,7 @@ def main(argv: list[str]) -> int:
         return 1
     emulator = Emulator(scenario, speed=args.speed, link=args.link, faults=faults,
                         trace_path=args.trace, baud=args.baud, boot_delay_s=args.boot_delay,
-                        until_s=args.until)
+                        until_s=args.until, answer_wait_s=args.answer_wait)
     signal.signal(signal.SIGTERM, lambda *_: emulator.stop())
     signal.signal(signal.SIGINT, lambda *_: emulator.stop())
     print(emulator.path, flush=True)

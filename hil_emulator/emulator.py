@@ -7,8 +7,10 @@ Two clocks:
 - ``max`` (lock-step): the next frame is produced as soon as the command answering the previous
   one has arrived, or after the real-time frame period if none does, so a silent controller
   still meets the failsafe. Transmission times are charged in simulated time without waiting.
-  While nobody has the port open (or the device has vanished) time runs at wall speed, so the
-  controller's reconnect waits mean what they say.
+  Simulated time starts when the port is first opened (so a seed gives the same run however
+  long the controller takes to start); after that, while nobody has the port open (or the
+  device has vanished), time runs at wall speed, so the controller's reconnect waits mean
+  what they say.
 
 Everything the emulator does is written to the trace (JSON Lines): a header, one record per
 sensor frame with the plant's ground truth, wire and device events, and a closing summary.
@@ -120,7 +122,8 @@ class Emulator:
                 elif not (self.connected and self.port.present):
                     self.port.wait_readable(min(_IDLE_WAIT_S, self._next_event_s() - self.sim_s))
                     now2 = time.monotonic()
-                    self.sim_s = min(self._next_event_s(), self.sim_s + (now2 - last_wall))
+                    if self.firmware.counters.boots:  # before the first open, time stands still
+                        self.sim_s = min(self._next_event_s(), self.sim_s + (now2 - last_wall))
                     last_wall = now2
                     continue
                 else:
@@ -241,11 +244,13 @@ class Emulator:
             self.plant.advance(t_s - self.plant.t_s)
 
     def _transmit(self, lines: list[bytes], t_s: float) -> None:
+        answerable = False  # a frame went out that the host can read, so it will answer
         for line in lines:
-            self.tx.send(line, t_s)
+            intact = self.tx.send(line, t_s)
+            answerable = answerable or (intact and line[1:2] == b"S")
         if lines and self.speed == "max":
             self._host_now_s = max(self._host_now_s, self.tx.idle_at_s)
-            if any(line[1:2] == b"S" for line in lines) and self.connected:
+            if answerable and self.connected:
                 self._awaiting_answer = True
 
     # -- faults ------------------------------------------------------------------------------------

@@ -67,17 +67,26 @@ class Wire:
         self._rng = random.Random(self.seed)
         self._pending: deque[tuple[float, bytearray]] = deque()  # (first byte's end time, bytes)
         self._busy_until = 0.0
+        self._ends_at_line_end = True  # what crossed so far ends with LF (or nothing crossed)
 
-    def send(self, data: bytes, t_s: float) -> None:
-        """Put ``data`` on the wire at simulated time ``t_s`` (seconds)."""
-        data = self._corrupt(data)
-        if not data:
-            return
+    def send(self, data: bytes, t_s: float) -> bool:
+        """Put ``data`` on the wire at simulated time ``t_s`` (seconds).
+
+        True when these bytes crossed unaltered after a line end, so that a receiver reads
+        this chunk as the lines it was (a lock-step peer can answer it).
+        """
+        sent = self._corrupt(data)
+        intact = sent == data and self._ends_at_line_end
+        if not sent:
+            return False
+        self._ends_at_line_end = sent.endswith(b"\n")
+        data = sent
         f = self.faults
         start = t_s + f.latency_s + (self._rng.uniform(0.0, f.jitter_s) if f.jitter_s else 0.0)
         start = max(start, self._busy_until)
         self._busy_until = start + len(data) * self.byte_time_s
         self._pending.append((start + self.byte_time_s, bytearray(data)))
+        return intact
 
     @property
     def idle_at_s(self) -> float:

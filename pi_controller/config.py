@@ -87,6 +87,9 @@ class VehicleConfig:
     (the emulator's default vehicle has the same)."""
     max_wheel_speed_radps: float = _key(20.94, 0.1, 500.0)
     """Wheel speed at full command, rad/s (200 RPM no-load: 200 × 2π / 60 = 20.94)."""
+    coast_time_constant_s: float = _key(0.47, 0.01, 10.0)
+    """Time constant of the speed decay with the motors idle, s: carries the pose estimate
+    through a link gap in which the firmware reset (its encoder totals restart)."""
 
 
 @dataclasses.dataclass(frozen=True, slots=True)

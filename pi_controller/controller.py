@@ -80,9 +80,9 @@ class Controller:
             self.supervisor.close()
 
     def _drive(self) -> RunOutcome:
-        pending = self._connect(first=True)
+        pending, _ = self._connect(first=True)
         stale = False
-        last_frame = self.clock()
+        last_frame = self._last_frame_s = self.clock()
         while not self.stopping:
             self.supervisor.tick()
             try:
@@ -92,7 +92,7 @@ class Controller:
                     cycle = self._handle(msg)
                     if cycle is None:
                         continue
-                    last_frame = self.clock()
+                    last_frame = self._last_frame_s = self.clock()
                     if stale:
                         stale = False
                         self.log.event("link_fresh")
@@ -141,14 +141,15 @@ class Controller:
             self.log.event("firmware_event", code=msg.code, value=msg.value)
         return None
 
-    def _connect(self, first: bool) -> list:
+    def _connect(self, first: bool) -> tuple[list, bool]:
+        """Open and handshake; the messages after the hello, and whether the firmware reset."""
         self.link.open()
         hello, rest = self.link.handshake()
-        self.core.on_hello(hello)
+        reset = self.core.on_hello(hello)
         self.supervisor.connected(hello)
         self.log.event("handshake", firmware=hello.firmware, version=hello.version,
                        protocol=hello.protocol, boot=hello.boot, first=first)
-        return rest
+        return rest, reset
 
     def _reconnect(self) -> list:
         """Reopen the link with exponential backoff until it answers, or stop() is called."""
@@ -158,14 +159,17 @@ class Controller:
             self.supervisor.tick()
             time.sleep(delay)
             try:
-                rest = self._connect(first=False)
+                rest, reset = self._connect(first=False)
             except (PortError, HandshakeError) as error:
                 self.link.close()
                 self.log.event("reconnect_failed", error=str(error), next_s=delay)
                 delay = min(cfg.reconnect_backoff_max_s, delay * 2)
                 continue
             self.reconnects += 1
-            self.log.event("reconnect", attempt_delay_s=delay)
+            # the firmware's totals restarted: carry the estimate through the blind gap
+            coast_s = self.clock() - self._last_frame_s if reset else 0.0
+            self.core.coast(coast_s)
+            self.log.event("reconnect", attempt_delay_s=delay, coast_s=coast_s)
             return rest
         return []
 

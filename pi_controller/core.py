@@ -89,6 +89,12 @@ class ControlCore:
             self._last_t_ms = None
         return reset
 
+    def coast(self, gap_s: float) -> None:
+        """The link was down ``gap_s`` seconds and the firmware reset meanwhile: carry the
+        estimate through the gap (the vehicle coasted, idle) and count the gap as time."""
+        self.estimator.coast(gap_s, self.config.vehicle.coast_time_constant_s)
+        self.t_s += gap_s
+
     def on_frame(self, frame: SensorFrame) -> Cycle:
         """Decide the command answering ``frame``."""
         if self._last_t_ms is not None:

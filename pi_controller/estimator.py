@@ -24,6 +24,7 @@ compass reading into the frame (``dataclasses.replace(frame, heading_decideg=...
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Self
@@ -117,6 +118,23 @@ class PoseEstimator:
     def rebase(self) -> None:
         """Take the next frame as a new reference, e.g. after the firmware reset its totals."""
         self._last = None
+
+    def coast(self, duration_s: float, time_constant_s: float) -> Pose:
+        """Carry the estimate through ``duration_s`` seconds without frames, motors idle.
+
+        The speeds decay exponentially from the last estimate with ``time_constant_s``
+        (seconds): the pose moves ``v τ (1 − e^(−t/τ))`` metres along the mean heading and turns
+        by ``ω τ (1 − e^(−t/τ))`` radians. Afterwards the vehicle is taken to be at rest.
+        """
+        pose = self._pose
+        share = time_constant_s * (1.0 - math.exp(-max(0.0, duration_s) / time_constant_s))
+        ds, dtheta = pose.v_mps * share, pose.omega_radps * share
+        heading = pose.theta_rad + dtheta / 2.0
+        self._pose = dataclasses.replace(
+            pose, x_m=pose.x_m + ds * math.cos(heading), y_m=pose.y_m + ds * math.sin(heading),
+            theta_rad=wrap_angle(pose.theta_rad + dtheta), v_mps=0.0, omega_radps=0.0,
+            distance_m=pose.distance_m + abs(ds))
+        return self._pose
 
     def update(self, frame: SensorFrame) -> Pose:
         """Advance the estimate by one sensor frame and return it."""

@@ -23,6 +23,10 @@ from pi_controller.errors import UGVError
 from pi_controller.navigator import KINDS
 from ugv.outcome import summarise
 
+ANSWER_WAIT_S = 1.0
+"""At max speed, how long the emulator waits for the controller's answer to a frame it could
+read: long enough that a busy machine does not change the run, so a seed gives the same run."""
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ugv sim", description=__doc__.splitlines()[0])
@@ -74,6 +78,7 @@ def run_sim(scenario: Scenario, out: Path, *, navigator: str = "switch",
     link = Path(tempfile.mkdtemp(prefix="ugv-sim-")) / "tty"
     emulate = [sys.executable, "-m", "ugv", "emulate", scenario.source, "--link", str(link),
                "--speed", speed, "--trace", str(trace), "--seed", str(scenario.seed),
+               "--answer-wait", str(ANSWER_WAIT_S),
                *[f"--fault={f}" for f in faults or []]]
     emulator = subprocess.Popen(emulate, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True)

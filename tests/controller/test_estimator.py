@@ -279,3 +279,15 @@ def test_from_config_uses_the_vehicle_and_estimator_sections():
 def test_start_theta_is_wrapped():
     est = PoseEstimator(params(), Pose(0.0, 0.0, 3 * math.pi))
     assert est.pose.theta_rad == pytest.approx(math.pi)
+
+
+def test_coast_carries_the_pose_through_a_gap_at_exponentially_decaying_speed() -> None:
+    est = PoseEstimator(params(), Pose(1.0, 2.0, 0.0))
+    before = drive(est, 10, 50, 50)
+    speed = 50 * METRES_PER_COUNT / (FRAME_MS / 1000.0)
+    assert before.v_mps == pytest.approx(speed)
+    pose = est.coast(3.0, 0.5)
+    assert pose.x_m == pytest.approx(before.x_m + speed * 0.5 * (1.0 - math.exp(-6.0)))
+    assert pose.y_m == pytest.approx(2.0) and pose.theta_rad == pytest.approx(0.0)
+    assert (pose.v_mps, pose.omega_radps) == (0.0, 0.0)
+    assert est.coast(1.0, 0.5) == pose  # at rest: a second gap moves nothing

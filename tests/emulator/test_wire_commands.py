@@ -2,7 +2,7 @@
 
 import time
 
-from conftest import BOOT_S, Host, answer_with
+from wire_host import BOOT_S, Host, answer_with
 
 from hil_emulator.emulator import Emulator
 from protocol import Command, Event, Ping, Pong, Status, StreamDecoder

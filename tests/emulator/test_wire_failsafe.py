@@ -2,7 +2,7 @@
 
 import itertools
 
-from conftest import FORWARD_US, wire_ms
+from wire_host import FORWARD_US, wire_ms
 
 from protocol import Event, Motor, SensorFrame, Status, Stop, encode
 

@@ -4,10 +4,11 @@ import time
 
 import pytest
 import serial
-from conftest import BOOT_S, Host, answer_with, wait_for_event
+from wire_host import BOOT_S, Host, answer_with, wait_for_event
 
 from hil_emulator.emulator import Emulator
 from hil_emulator.faults import FaultPlan
+from hil_emulator.wire import Wire, WireFaults
 from protocol import Hello, Ping, Pong, SensorFrame, Status
 
 WIRE_FAULTS = [("drop", 0.01, "bytes_dropped"), ("flip", 0.005, "bits_flipped"),
@@ -114,3 +115,13 @@ def test_vanished_device_comes_back_and_boots_again(tmp_path, lab):
     assert 0.9 <= frames[-1].t_ms / 1000.0 < 1.0      # frames until the cable is pulled
     assert 0.9 <= back_s < 1.0 + 0.3                  # … and back after 1 s
     assert after.boot == before.boot + 1 and after.seq == 0
+
+
+def test_wire_says_whether_a_chunk_crossed_readable() -> None:
+    clean = Wire(115200)
+    assert clean.send(b"$X,1*0000\n", 0.0) and clean.send(b"$X,2*0000\n", 0.0)
+    lossy = Wire(115200, WireFaults(drop=1.0))
+    assert not lossy.send(b"$X,1*0000\n", 0.0)
+    flipping = Wire(115200, WireFaults(flip=0.5), seed=3)
+    results = [flipping.send(b"$S,1,2,3*0000\n", 0.0) for _ in range(20)]
+    assert not all(results)

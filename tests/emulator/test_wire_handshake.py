@@ -2,7 +2,7 @@
 
 import time
 
-from conftest import BOOT_S, Host, wait_for_event
+from wire_host import BOOT_S, Host, wait_for_event
 
 from hil_emulator.emulator import Emulator
 from protocol import MESSAGE_SET_HASH, Hello, SensorFrame

@@ -3,7 +3,7 @@
 import itertools
 import time
 
-from conftest import BOOT_S, FORWARD_US, Host
+from wire_host import BOOT_S, FORWARD_US, Host
 
 from hil_emulator.emulator import Emulator
 from protocol import Motor, SensorFrame, Status
