@@ -399,7 +399,8 @@ class ClearanceMonitor:
                     self._record(t, d, f"obstacles[{i}]")
                 rate = self._rate + ob.speed
             slack = max(0.0, d - self.min_clearance_m) + CLEARANCE_TOLERANCE * max(0.0, d)
-            nxt[i] = t + min(MAX_SKIP_S, slack / rate)
+            # after the first contact the minimum is 0 for good: nothing more to find out
+            nxt[i] = t + (MAX_SKIP_S if self.collided else min(MAX_SKIP_S, slack / rate))
         self._next_any = min(nxt)
 
     def clearance(self, t: float, x: float, y: float, theta: float) -> float:
