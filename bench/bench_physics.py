@@ -1,7 +1,8 @@
 """Benchmark of the emulator's plant: how much faster than real time the physics runs.
 
-Runs ch6_scenario_1 under a fixed, repeating command pattern (one Sabertooth update per 20 ms
-frame, as the firmware's servo output would change), and times:
+Runs ch6_scenario_1 (its walls and six moving obstacles, the vehicle started in a free cell)
+under a fixed, repeating command pattern that keeps it driving without a collision (one
+Sabertooth update per 20 ms frame, as the firmware's servo output would change), and times:
 
 1. the vehicle + motors alone (``Vehicle.run``),
 2. the plant without sensors ("physics alone": vehicle, motors, Sabertooth, obstacle motion,
@@ -18,24 +19,37 @@ physics alone ≥ 500× real time.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from collections.abc import Callable
 
 from hil_emulator.plant import Plant
-from hil_emulator.scenario import load_scenario
+from hil_emulator.scenario import Pose, Scenario, load_scenario
 
 FRAME_S = 0.02
 TARGET = 500.0
 # (S1 µs, S2 µs, seconds): forward fast, gentle turns both ways, a spin, a stop
 PATTERN = [
-    (1000, 1000, 2.0),
+    (1000, 1000, 0.6),
+    (1500, 1500, 0.4),
     (1100, 1350, 1.5),
-    (1250, 1250, 1.0),
-    (1350, 1100, 1.5),
-    (1000, 2000, 0.6),
+    (1500, 1500, 0.4),
+    (2000, 2000, 0.6),
+    (1500, 1500, 0.4),
+    (1900, 1650, 1.5),
     (1500, 1500, 0.4),
 ]
+"""(S1 µs, S2 µs, seconds): full speed ahead, curves, full speed back, idle: back and forth
+around the start, so the whole run is driving (not pinned against a wall after a collision)."""
+
+START = Pose(5.8, 5.3, 0.0)
+"""A free cell of ch6_scenario_1 between the movers' bands, where the pattern stays clear."""
+
+
+def bench_scenario() -> Scenario:
+    """ch6_scenario_1 (its walls and six moving obstacles) with the vehicle at START."""
+    return dataclasses.replace(load_scenario("ch6_scenario_1"), start=START)
 
 
 def commands(seconds: float) -> list[tuple[int, int]]:
@@ -58,7 +72,7 @@ def best_of(repeats: int, fn: Callable[[], object]) -> float:
 
 
 def run_plant(seconds: float, sensors: bool) -> Plant:
-    plant = Plant(load_scenario("ch6_scenario_1"), sensors_enabled=sensors)
+    plant = Plant(bench_scenario(), sensors_enabled=sensors)
     for s1, s2 in commands(seconds):
         plant.set_pulses(s1, s2)
         plant.advance(FRAME_S)
@@ -68,7 +82,7 @@ def run_plant(seconds: float, sensors: bool) -> Plant:
 
 
 def run_vehicle(seconds: float) -> None:
-    plant = Plant(load_scenario("ch6_scenario_1"), sensors_enabled=False)
+    plant = Plant(bench_scenario(), sensors_enabled=False)
     veh, st = plant.vehicle, plant.sabertooth
     n = round(FRAME_S / veh.params.step_s)
     for k, (s1, s2) in enumerate(commands(seconds)):
@@ -78,7 +92,7 @@ def run_vehicle(seconds: float) -> None:
 
 
 def run_reference(seconds: float) -> None:
-    plant = Plant(load_scenario("ch6_scenario_1"), sensors_enabled=False)
+    plant = Plant(bench_scenario(), sensors_enabled=False)
     veh, st = plant.vehicle, plant.sabertooth
     state = veh.state_vector()
     for k, (s1, s2) in enumerate(commands(seconds)):
