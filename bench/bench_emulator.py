@@ -26,8 +26,8 @@ from hil_emulator.scenario import load_scenario
 
 SCENARIO = "ch6_scenario_1"
 TARGET = 50.0
-COMMAND_US = (1600, 1600)
-"""The responder's fixed command, µs on S1 and S2."""
+COMMAND_US = (1450, 1450)
+"""The responder's fixed command, µs on S1 and S2: slow ahead, clear of everything for the run."""
 
 
 def respond(path: str) -> int:
