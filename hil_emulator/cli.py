@@ -19,8 +19,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="ugv emulate", description=__doc__,
         epilog="Faults (repeat --fault): drop=P flip=P garbage=P latency=S jitter=S "
                "(add -tx or -rx for one direction), ranger-stuck=SIDE@T0[-T1], "
-               "ranger-noecho=SIDE@T0[-T1], compass@T0[-T1], encoder-stuck=SIDE@T0[-T1], "
-               "vanish=SECONDS@T, reset@T. See hil_emulator/faults.py.")
+               "ranger-noecho=SIDE@T0[-T1], echo-stuck-high=SIDE@T0[-T1], compass@T0[-T1], "
+               "encoder-stuck=SIDE@T0[-T1], vanish=SECONDS@T, reset@T. "
+               "See hil_emulator/faults.py.")
     parser.add_argument("scenario", help="scenario name (e.g. lab) or path to a .toml file")
     parser.add_argument("--link", default=DEFAULT_LINK,
                         help=f"path of the device symlink to create (default {DEFAULT_LINK})")

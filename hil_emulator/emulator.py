@@ -297,6 +297,8 @@ class Emulator:
             faults.ranger_stuck[fault.arg] = on
         elif fault.name == "ranger-noecho":
             faults.ranger_no_echo[fault.arg] = on
+        elif fault.name == "echo-stuck-high":
+            faults.echo_stuck_high[fault.arg] = on
         elif fault.name == "encoder-stuck":
             faults.encoder_stuck[fault.arg] = on
         elif fault.name == "compass":

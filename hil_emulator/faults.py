@@ -9,6 +9,7 @@ A plan is built in code (``FaultPlan(...)``) or from command-line words, one fau
     jitter=0.005         extra uniform delay 0..jitter seconds (jitter-tx=, jitter-rx=)
     ranger-stuck=front@5-9     ranger repeats its last reading from t=5 s to t=9 s
     ranger-noecho=left@3       ranger reports no echo from t=3 s on
+    echo-stuck-high=right@4-6  the ranger's echo line held high: no echo and RANGER_FAULT
     compass@2-4                compass read fails from 2 s to 4 s
     encoder-stuck=right@6      the right encoder stops counting from 6 s on
     vanish=2@10                the device disappears at t=10 s for 2 s (the cable pulled)
@@ -36,6 +37,7 @@ _WIRE_KEYS = {
 _TIMED = {
     "ranger-stuck": RANGERS,
     "ranger-noecho": RANGERS,
+    "echo-stuck-high": RANGERS,
     "compass": None,
     "encoder-stuck": SIDES,
     "vanish": "seconds",

@@ -84,7 +84,7 @@ class FirmwareModel:
         readings = self.plant.sensors()
         self._enc_at_boot = (readings.enc_left, readings.enc_right)  # the totals start at 0
         self.max_range_mm = MAXRANGE_LIMITS_MM[1]
-        self.median = False
+        self.plant.rangers.median = False  # the sketch boots with its filter off
 
     def power_off(self) -> None:
         """USB unplugged: the board stops, the Sabertooth sees no pulses and idles."""
@@ -187,7 +187,7 @@ class FirmwareModel:
         if key == "MEDIAN":
             if value not in (0, 1):
                 return self._event("BADVAL", value)
-            self.median = bool(value)
+            self.plant.rangers.median = bool(value)
             return self._event("SET", value)
         return self._event("BADKEY", value)
 
@@ -200,6 +200,8 @@ class FirmwareModel:
             flags |= Status.FAILSAFE
         if readings.heading_decideg is None:
             flags |= Status.COMPASS_FAULT
+        if any(self.plant.faults.echo_stuck_high.as_dict().values()):
+            flags |= Status.RANGER_FAULT
         if self._rx_bad_in_frame:
             flags |= Status.RX_ERROR
         if self._watchdog:

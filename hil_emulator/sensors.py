@@ -36,6 +36,7 @@ a ranger always no-echo, the compass failed (reading ``None``), an encoder stuck
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -162,14 +163,16 @@ class Switches:
 class SensorFaults:
     """Run-time sensor fault switches (all off at start).
 
-    ``ranger_stuck[name]`` / ``ranger_no_echo[name]`` for name in left, front, right;
-    ``compass_fault``; ``encoder_stuck[name]`` for left, right. :meth:`set` takes a dotted name,
-    e.g. ``faults.set("ranger_stuck.front", True)``, for command lines.
+    ``ranger_stuck[name]`` / ``ranger_no_echo[name]`` / ``echo_stuck_high[name]`` (the echo
+    line held high: the firmware reads no echo and reports RANGER_FAULT) for name in left,
+    front, right; ``compass_fault``; ``encoder_stuck[name]`` for left, right. :meth:`set`
+    takes a dotted name, e.g. ``faults.set("ranger_stuck.front", True)``, for command lines.
     """
 
     def __init__(self) -> None:
         self.ranger_stuck = Switches(RANGERS)
         self.ranger_no_echo = Switches(RANGERS)
+        self.echo_stuck_high = Switches(RANGERS)
         self.encoder_stuck = Switches(ENCODERS)
         self.compass_fault = False
 
@@ -182,13 +185,14 @@ class SensorFaults:
         groups = {
             "ranger_stuck": self.ranger_stuck,
             "ranger_no_echo": self.ranger_no_echo,
+            "echo_stuck_high": self.echo_stuck_high,
             "encoder_stuck": self.encoder_stuck,
         }
         switches = groups.get(group)
         if switches is None:
             raise KeyError(
                 f"unknown fault {name!r}; expected compass_fault, ranger_stuck.<ranger>, "
-                "ranger_no_echo.<ranger> or encoder_stuck.<encoder>"
+                "ranger_no_echo.<ranger>, echo_stuck_high.<ranger> or encoder_stuck.<encoder>"
             )
         switches[sensor] = on
 
@@ -197,9 +201,19 @@ class SensorFaults:
         return {
             "ranger_stuck": self.ranger_stuck.as_dict(),
             "ranger_no_echo": self.ranger_no_echo.as_dict(),
+            "echo_stuck_high": self.echo_stuck_high.as_dict(),
             "compass_fault": self.compass_fault,
             "encoder_stuck": self.encoder_stuck.as_dict(),
         }
+
+
+def median_of_3(history: deque[int | None]) -> int | None:
+    """The median of the last three readings (mm; None = no echo, above every distance), or
+    the latest while fewer than three were taken, as the firmware's filter does."""
+    if len(history) < 3:
+        return history[-1]
+    ordered = sorted(history, key=lambda mm: math.inf if mm is None else mm)
+    return ordered[1]
 
 
 class Rangers:
@@ -219,6 +233,10 @@ class Rangers:
         """True distance (m) at each ranger's latest ping; None if nothing within range."""
         self.next_ping_s = 0.0
         """Time (s) of the next ping."""
+        self.median = False
+        """The firmware's median-of-3 filter (C,MEDIAN,1): each reading is the median of that
+        ranger's last three measurements, no echo sorting above every distance."""
+        self._history: dict[str, deque[int | None]] = {n: deque(maxlen=3) for n in RANGERS}
         self._turn = 0
 
     def measure(self, true_m: float) -> int | None:
@@ -245,10 +263,12 @@ class Rangers:
         )
         reading = self.measure(true_m)
         self.truth_m[name] = true_m if true_m * 1000.0 <= self.params.max_range_mm else None
-        if faults.ranger_no_echo[name]:
-            self.readings[name] = None
-        elif not faults.ranger_stuck[name]:
-            self.readings[name] = reading
+        if faults.ranger_no_echo[name] or faults.echo_stuck_high[name]:
+            reading = None
+        if not faults.ranger_stuck[name] or faults.echo_stuck_high[name]:
+            history = self._history[name]
+            history.append(reading)
+            self.readings[name] = median_of_3(history) if self.median else reading
         self._turn = (self._turn + 1) % len(RANGERS)
         self.next_ping_s += self.params.ping_interval_ms * 1e-3
         return name

@@ -125,3 +125,12 @@ def test_wire_says_whether_a_chunk_crossed_readable() -> None:
     flipping = Wire(115200, WireFaults(flip=0.5), seed=3)
     results = [flipping.send(b"$S,1,2,3*0000\n", 0.0) for _ in range(20)]
     assert not all(results)
+
+
+def test_echo_stuck_high_reads_no_echo_and_sets_the_ranger_fault_flag(session):
+    run = session("echo-stuck-high=left@1-2", until_s=3.0)
+    during = [f for f in run.frames if 1090 <= f.t_ms < 2000]
+    outside = [f for f in run.frames if f.t_ms < 1000 or f.t_ms >= 2100]
+    assert during and all(f.left_mm is None and f.flags & Status.RANGER_FAULT for f in during)
+    assert outside and not any(f.flags & Status.RANGER_FAULT for f in outside)
+    assert all(f.left_mm is not None for f in outside if f.t_ms >= 2200 or f.t_ms < 1000)
