@@ -8,9 +8,9 @@ Two clocks:
   one has arrived, or after the real-time frame period if none does, so a silent controller
   still meets the failsafe. Transmission times are charged in simulated time without waiting.
   Simulated time starts when the port is first opened (so a seed gives the same run however
-  long the controller takes to start); after that, while nobody has the port open (or the
-  device has vanished), time runs at wall speed, so the controller's reconnect waits mean
-  what they say.
+  long the controller takes to start); after that, while nobody has the port open, the device
+  has vanished or the firmware is booting, time runs at wall speed, so the controller's
+  timeouts, reconnect waits and gap estimates mean what they say.
 
 Everything the emulator does is written to the trace (JSON Lines): a header, one record per
 sensor frame with the plant's ground truth, wire and device events, and a closing summary.
@@ -119,7 +119,7 @@ class Emulator:
                 if self.speed == "realtime":
                     self.port.wait_readable(self._wall_wait(now - wall0))
                     self.sim_s = max(self.sim_s, time.monotonic() - wall0)
-                elif not (self.connected and self.port.present):
+                elif not (self.connected and self.port.present and self.firmware.running):
                     self.port.wait_readable(min(_IDLE_WAIT_S, self._next_event_s() - self.sim_s))
                     now2 = time.monotonic()
                     if self.firmware.counters.boots:  # before the first open, time stands still

@@ -134,8 +134,10 @@ class Controller:
                 self.progress(cycle)
             return cycle
         if isinstance(msg, Hello):
-            if self.core.on_hello(msg):
-                self.log.event("firmware_reset", boot=msg.boot)
+            if self.core.on_hello(msg):  # its totals restarted: carry the estimate through
+                coast_s = self.clock() - self._last_frame_s
+                self.core.coast(coast_s)
+                self.log.event("firmware_reset", boot=msg.boot, coast_s=coast_s)
             return None
         if isinstance(msg, Event):
             self.log.event("firmware_event", code=msg.code, value=msg.value)

@@ -12,7 +12,8 @@ Both follow a list of waypoints, stop at the last one within the goal tolerance,
 when boxed in (all three distances inside half the threshold) and resume ``boxed_in_wait_s``
 after the way clears, and give up after the time limit. After the obstacle weight falls it is
 held for ``obstacle_hold_s`` (an obstacle that left a side ranger's cone is still beside the
-body), and the rule bases' outputs are scaled to ``speed_fraction`` of the top wheel speed.
+body), only obstacles nearer than the goal count (a wall behind the goal is not in the way),
+and the rule bases' outputs are scaled to ``speed_fraction`` of the top wheel speed.
 
 Inputs are in the body frame (distances from the rangers, metres; "no echo" is the ranger's
 maximum range) and the world frame (pose, goal). Outputs are right/left wheel speeds in rad/s,
@@ -127,7 +128,10 @@ class Navigator:
         tr_inputs = (angle_deg, distance) if self._tr_has_distance else (angle_deg,)
         oa = self._wheels(self.oa.infer((front_m, right_m, left_m)), self._oa_scale)
         tr = self._wheels(self.tr.infer(tr_inputs), self._tr_scale)
+        # an obstacle beyond the goal is not in the way: near the goal only nearer ones count
         nearest = min(left_m, front_m, right_m)
+        if nearest >= distance:
+            nearest = math.inf
         threshold = p.obstacle_threshold_m
         if p.kind == "switch":
             raw = 1.0 if nearest < threshold else 0.0

@@ -23,6 +23,10 @@ from pi_controller.errors import UGVError
 from pi_controller.navigator import KINDS
 from ugv.outcome import summarise
 
+GOAL_MARGIN = 0.5
+"""The controller stops within this share of the scenario's goal tolerance: the scenario's
+tolerance is what the ground truth accepts, and the estimate is off by a few centimetres."""
+
 ANSWER_WAIT_S = 1.0
 """At max speed, how long the emulator waits for the controller's answer to a frame it could
 read: long enough that a busy machine does not change the run, so a seed gives the same run."""
@@ -60,7 +64,7 @@ def controller_config(scenario: Scenario, port: str, navigator: str, rulebase: s
                        "invert_motor1": st.invert_motor1, "invert_motor2": st.invert_motor2,
                        "deadband_us": st.deadband_us},
         "navigator": {"kind": navigator, "rulebase": rulebase,
-                      "goal_tolerance_m": scenario.goal_tolerance_m,
+                      "goal_tolerance_m": GOAL_MARGIN * scenario.goal_tolerance_m,
                       "time_limit_s": scenario.time_limit_s},
         "log": {"dir": str(log_dir)},
     }

@@ -133,8 +133,8 @@ def replay(log: LogContents, path: Path) -> ReplayResult:
                     queue.append(msg)
         elif kind == "raw":
             answer = record["line"].encode("latin-1")
-        elif kind == "event" and record.get("name") == "reconnect":
-            core.coast(record.get("coast_s", 0.0))
+        elif kind == "event" and record.get("name") in ("reconnect", "firmware_reset"):
+            core.coast(record.get("coast_s", 0.0))  # commutes with the queued hello
         elif kind == "event" and record.get("name") == "link_lost":
             _next_cycle(core, queue)  # the frame being answered when the port failed, if any
             queue.clear()             # the rest of that batch never reached the core

@@ -80,3 +80,11 @@ def test_simulation_rule_base_outputs_rad_per_s_directly() -> None:
                     NavigatorParams(speed_fraction=1.0))
     d = nav.step(0.0, Pose(0, 0, 0), FAR, FAR, FAR)
     assert d.wr_radps == pytest.approx(17.5) and d.wl_radps == pytest.approx(17.5)
+
+
+def test_an_obstacle_beyond_the_goal_is_not_in_the_way() -> None:
+    nav = navigator(waypoints=[(0.4, 0.0)], obstacle_threshold_m=1.0, obstacle_hold_s=0.0)
+    d = nav.step(0.0, Pose(0, 0, 0), FAR, 0.6, 0.7)  # a wall 0.6 m ahead, the goal at 0.4 m
+    assert d.mode == "tr" and d.oa_weight == 0.0
+    d = nav.step(0.02, Pose(0, 0, 0), FAR, 0.3, 0.7)  # something between us and the goal
+    assert d.mode == "oa"
