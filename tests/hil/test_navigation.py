@@ -10,6 +10,7 @@ import sys
 import pytest
 
 from pi_controller.fieldlog import read_log
+from pi_controller.logtools.replay import replay_log
 
 SCENARIOS = ["ch6_scenario_1", "ch6_scenario_2", "ch6_scenario_3", "ch6_scenario_4",
              "ch7_case_1", "lab"]
@@ -59,3 +60,14 @@ def test_reaches_goal_when_the_device_vanishes_for_two_seconds(tmp_path) -> None
     assert "link_lost" in names and "reconnect" in names
     assert names.index("link_lost") < names.index("reconnect") < names.index("goal")
     assert summary["reconnects"] == 1
+
+
+def test_reaches_goal_through_a_firmware_reset_and_the_run_replays(tmp_path) -> None:
+    summary = sim(tmp_path, "lab", "--fault", "reset@5")
+    assert_safe_arrival(summary)
+    path = next((summary["out"] / "log").glob("ugv-*.jsonl"))
+    resets = [e for e in read_log(path).events if e["name"] == "firmware_reset"]
+    assert len(resets) == 1 and resets[0]["boot"] == 2
+    assert 0.9 < resets[0]["coast_s"] < 3.0  # the boot delay, on the wall clock
+    result = replay_log(path)
+    assert result.ok and result.compared == summary["cycles"]
