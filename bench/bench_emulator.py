@@ -26,6 +26,11 @@ from hil_emulator.scenario import load_scenario
 
 SCENARIO = "ch6_scenario_1"
 TARGET = 50.0
+BOOT_DELAY_S = 0.1
+"""The bootloader's wait after the port opens passes on the wall clock even at max speed (so the
+controller's handshake timeouts mean what they say): a fixed start-up cost, kept short here
+so the figure is the emulator's throughput."""
+
 COMMAND_US = (1450, 1450)
 """The responder's fixed command, µs on S1 and S2: slow ahead, clear of everything for the run."""
 
@@ -56,7 +61,8 @@ def respond(path: str) -> int:
 
 def timed_run(speed: str, seconds: float, link: Path) -> tuple[float, dict]:
     """Run the emulator for ``seconds`` simulated with the responder; (× real time, summary)."""
-    emulator = Emulator(load_scenario(SCENARIO), speed=speed, link=str(link), until_s=seconds)
+    emulator = Emulator(load_scenario(SCENARIO), speed=speed, link=str(link), until_s=seconds,
+                        boot_delay_s=BOOT_DELAY_S)
     responder = subprocess.Popen([sys.executable, __file__, "--respond", emulator.path])
     try:
         while not emulator.port.host_connected():  # the responder has the port open

@@ -145,9 +145,8 @@ class Emulator:
                         else now) + self.answer_wait_s
             while self._awaiting_answer and not self._stop.is_set():
                 remaining = deadline - time.monotonic()
-                if remaining <= 0 or not self.port.host_connected():
+                if remaining <= 0 or not self.port.wait_readable(remaining):
                     break
-                self.port.wait_readable(remaining)
                 self._read_host()
             self._silent_deadline = deadline if self._awaiting_answer else None
         self._awaiting_answer = False

@@ -81,15 +81,20 @@ class PtyPort:
             return None
         return _BAUD_BY_CONSTANT.get(termios.tcgetattr(self.master)[5])
 
-    def wait_readable(self, timeout_s: float) -> None:
-        """Block until the host wrote something, hung up, or ``timeout_s`` passed."""
+    def wait_readable(self, timeout_s: float) -> bool:
+        """Block until the host wrote something, hung up, or ``timeout_s`` passed.
+
+        False when nobody has the port open (or the device is gone).
+        """
         timeout_s = max(0.0, timeout_s)
         if self.master is None:
             time.sleep(timeout_s)
-            return
+            return False
         events = self._poll.poll(timeout_s * 1000.0)
         if any(event & select.POLLHUP for _, event in events):
             time.sleep(min(timeout_s, _HANGUP_POLL_S))  # nobody has it open: poll() won't block
+            return False
+        return True
 
     def read(self) -> bytes:
         """Whatever the host has written (b"" if nothing, or if nobody has the port open)."""
