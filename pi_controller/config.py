@@ -62,7 +62,7 @@ class LinkConfig:
     """Device path or pySerial URL (``loop://``, ``spy://...``, ``/dev/ttyACM0``, a pty)."""
     baud: int = _key(115200, 1200, 2_000_000)
     """Line rate, baud; the protocol is specified at 115200 8N1."""
-    handshake_timeout_s: float = _key(3.0, 0.5, 60.0)
+    handshake_timeout_s: float = _key(5.0, 0.5, 60.0)
     """Longest wait for the firmware's hello after opening the port, s."""
     hello_retry_s: float = _key(1.0, 0.1, 10.0)
     """Period of the host hello sent while no firmware hello has arrived, s."""

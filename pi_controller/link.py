@@ -21,6 +21,8 @@ from protocol import (
     Hello,
     HostHello,
     Message,
+    SensorFrame,
+    Stop,
     StreamDecoder,
     encode,
     types_sent_by,
@@ -28,6 +30,8 @@ from protocol import (
 from protocol.messages import SEQ_MODULO, Sender
 
 HOST_NAME = "ugv-pi"
+ASK_SPACING_S = 0.2
+"""Shortest interval between two host hellos while frames arrive without a hello, s."""
 
 
 class HandshakeError(UGVError):
@@ -47,6 +51,7 @@ class Link:
         self.reader = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
         self.hello: Hello | None = None
         self._seq = 0
+        self._last_ask = -float("inf")
 
     def open(self) -> None:
         """Open the port (raises PortError) and start a fresh sequence."""
@@ -64,6 +69,10 @@ class Link:
     def handshake(self) -> tuple[Hello, list[Message]]:
         """Wait for the firmware's hello (asking with V when it is slow); check its versions.
 
+        Sensor frames arriving before any hello mean the firmware is up and its hello was lost
+        on the line: each is answered with X (hold still: every frame gets its answer, and a
+        lock-step emulator need not wait), and V goes out at once (at most every
+        ``ASK_SPACING_S``).
         Returns the hello and whatever else arrived after it. Raises HandshakeError.
         """
         deadline = self.clock() + self.config.handshake_timeout_s
@@ -75,7 +84,13 @@ class Link:
                     self._check(msg)
                     self.hello = msg
                     return msg, messages[k + 1:]
+            frames = sum(isinstance(msg, SensorFrame) for msg in messages)
+            for _ in range(frames):
+                self.send(Stop(0))
+            if frames:
+                next_ask = min(next_ask, self._last_ask + ASK_SPACING_S)
             if self.clock() >= next_ask:
+                self._last_ask = self.clock()
                 self.send(HostHello(0, HOST_NAME, self.version, PROTOCOL_VERSION,
                                     MESSAGE_SET_HASH))
                 next_ask = self.clock() + self.config.hello_retry_s

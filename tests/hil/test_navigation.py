@@ -46,8 +46,10 @@ def test_reaches_goal_without_collision(tmp_path, scenario: str, navigator: str)
 
 
 @pytest.mark.parametrize("navigator", ["switch", "blend"])
-def test_reaches_goal_with_one_percent_of_bytes_corrupted(tmp_path, navigator: str) -> None:
-    summary = sim(tmp_path, "ch7_case_1", "--navigator", navigator, "--fault", "flip=0.01")
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_reaches_goal_with_one_percent_of_bytes_corrupted(tmp_path, scenario: str,
+                                                          navigator: str) -> None:
+    summary = sim(tmp_path, scenario, "--navigator", navigator, "--fault", "flip=0.01")
     assert_safe_arrival(summary)
     assert summary["bad_lines_host"] > 20 and summary["bad_lines_firmware"] > 10
 
