@@ -30,8 +30,8 @@ from protocol import (
 from protocol.messages import SEQ_MODULO, Sender
 
 HOST_NAME = "ugv-pi"
-ASK_SPACING_S = 0.2
-"""Shortest interval between two host hellos while frames arrive without a hello, s."""
+ASK_EVERY_FRAMES = 10
+"""While frames arrive without a hello, a host hello goes out with every this many (0.2 s)."""
 
 
 class HandshakeError(UGVError):
@@ -51,7 +51,6 @@ class Link:
         self.reader = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
         self.hello: Hello | None = None
         self._seq = 0
-        self._last_ask = -float("inf")
 
     def open(self) -> None:
         """Open the port (raises PortError) and start a fresh sequence."""
@@ -71,12 +70,15 @@ class Link:
 
         Sensor frames arriving before any hello mean the firmware is up and its hello was lost
         on the line: each is answered with X (hold still: every frame gets its answer, and a
-        lock-step emulator need not wait), and V goes out at once (at most every
-        ``ASK_SPACING_S``).
+        lock-step emulator need not wait), and V goes out just before the X of the first of
+        them and then of every ``ASK_EVERY_FRAMES``-th, so what is sent depends on what
+        arrived, not on the host's timing. With no frames at all, V goes out every
+        ``hello_retry_s``.
         Returns the hello and whatever else arrived after it. Raises HandshakeError.
         """
         deadline = self.clock() + self.config.handshake_timeout_s
         next_ask = self.clock() + self.config.hello_retry_s
+        frames = 0
         while self.clock() < deadline:
             messages = self.receive(min(0.05, max(0.0, deadline - self.clock())))
             for k, msg in enumerate(messages):
@@ -84,20 +86,21 @@ class Link:
                     self._check(msg)
                     self.hello = msg
                     return msg, messages[k + 1:]
-            frames = sum(isinstance(msg, SensorFrame) for msg in messages)
-            for _ in range(frames):
-                self.send(Stop(0))
-            if frames:
-                next_ask = min(next_ask, self._last_ask + ASK_SPACING_S)
-            if self.clock() >= next_ask:
-                self._last_ask = self.clock()
-                self.send(HostHello(0, HOST_NAME, self.version, PROTOCOL_VERSION,
-                                    MESSAGE_SET_HASH))
+                if isinstance(msg, SensorFrame):
+                    if frames % ASK_EVERY_FRAMES == 0:
+                        self._ask()
+                    self.send(Stop(0))  # the answer goes last: a lock-step peer reads all before it
+                    frames += 1
+            if not frames and self.clock() >= next_ask:
+                self._ask()
                 next_ask = self.clock() + self.config.hello_retry_s
         raise HandshakeError(
             f"no hello from the firmware on {self.config.port} within "
             f"{self.config.handshake_timeout_s:g} s: is the sketch flashed, and the baud rate "
             f"{self.config.baud}? (`ugv monitor {self.config.port} --raw` shows what arrives)")
+
+    def _ask(self) -> None:
+        self.send(HostHello(0, HOST_NAME, self.version, PROTOCOL_VERSION, MESSAGE_SET_HASH))
 
     @staticmethod
     def _check(hello: Hello) -> None:

@@ -83,7 +83,7 @@ def test_frames_without_a_hello_are_held_with_stop_and_prompt_a_host_hello(pty_p
     assert time.monotonic() - started < 2.0  # asked at once, not after the 5 s retry period
     kinds = [type(m) for m in seen]
     assert Stop in kinds and HostHello in kinds
-    assert kinds.index(Stop) < kinds.index(HostHello)  # each frame answered while it waited
+    assert kinds.index(HostHello) < kinds.index(Stop)  # asked with the first frame's answer
 
 
 def test_silence_times_out_with_the_monitor_hint(pty_pair) -> None:
