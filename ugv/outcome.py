@@ -14,7 +14,7 @@ from lab.sweep.contact import first_contact
 from pi_controller.config import Config
 from pi_controller.control.policy import FINAL_MODES, Mode
 from pi_controller.logs.fieldlog import LogContents, read_log
-from pi_controller.logs.summary import NAVIGATING_MODES
+from pi_controller.logs.summary import NAVIGATING_MODES, last_of
 from pi_controller.tracking.placement import Placement
 from pi_controller.tracking.references import trajectory
 
@@ -147,6 +147,8 @@ def summarise_run(scenario: Scenario, trace: Trace, log: LogContents) -> dict:
         "bad_lines_host": host_bad,
         "bad_lines_firmware": firmware_bad,
         "mode_switches": switches,
+        "governor_interventions": last_of(cycles, "guard", "interventions"),
+        "recoveries": last_of(cycles, "recoveries"),
         "pose_error_m": pose_error,
         "rms_jerk_mps3": rms_rate(accelerations, times[1:]),
         "rms_steering_rate_radps2": rms_rate(steering, [c["t"] for c in cycles]),

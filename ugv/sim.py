@@ -36,7 +36,7 @@ from hil_emulator.faults import FaultError, FaultPlan
 from hil_emulator.firmware_loop import FirmwareLoopError, check_files
 from hil_emulator.realism import PROFILES
 from hil_emulator.scenario import Scenario, ScenarioError, load_scenario, with_seed
-from pi_controller.control.policies import POLICIES
+from pi_controller.control.policies import GOVERNED_NAVIGATORS, POLICIES
 from pi_controller.errors import UGVError
 from pi_controller.navigation.fuzzy import RuleBaseError, load_rulebase
 from pi_controller.tracking.controllers import CONTROLLERS
@@ -96,12 +96,16 @@ def build_parser() -> argparse.ArgumentParser:
                                      epilog=EPILOG,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", help="scenario name (lab, ch6_scenario_1, …) or .toml path")
-    parser.add_argument("--navigator", choices=tuple(POLICIES), default="guarded",
+    parser.add_argument("--navigator", choices=(*POLICIES, *GOVERNED_NAVIGATORS),
+                        default="guarded", metavar="NAVIGATOR",
                         help="guarded: ours (local map, footprint governor, movers, escape); "
                              "switch: the thesis' hard OA/TR switch; blend: the smooth blend "
                              "of the two by obstacle proximity; anfis, anfis-blend: the same on "
-                             "the ANFIS networks of the rule base; track: a trajectory tracker "
-                             "(with --trajectory) (default: %(default)s)")
+                             "the ANFIS networks of the rule base; switch+governor, "
+                             "blend+governor, anfis+governor, anfis-blend+governor: the same "
+                             "with the guarded navigator's map and footprint governor beneath; "
+                             "track: a trajectory tracker (with --trajectory) "
+                             "(default: %(default)s)")
     parser.add_argument("--rulebase",
                         help="rule base name (vehicle: the thesis' ch. 8 robot; simulation: "
                              "ch. 6) or TOML path (default: the scenario's rulebase key, else "

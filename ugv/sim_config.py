@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 
 from hil_emulator.scenario import Scenario
+from pi_controller.control.policies import navigator_setting
 from pi_controller.tracking.references import TRAJECTORIES
 
 GOAL_MARGIN = 0.5
@@ -48,16 +49,20 @@ def tracker_section(scenario: Scenario, trajectory: str, controller: str) -> dic
 def controller_config(scenario: Scenario, port: str, navigator: str, rulebase: str,
                       log_dir: Path, tracker: dict | None = None) -> str:
     """The controller's TOML config for ``scenario`` (the same calibration numbers as the
-    emulated vehicle): its vehicle, its limits, on ``port``, logging into ``log_dir``; with a
+    emulated vehicle): its vehicle, its limits, on ``port``, logging into ``log_dir``, driven
+    by ``navigator`` (a name :func:`~pi_controller.control.policies.navigator_setting`
+    reads, e.g. ``switch+governor``); with a
     ``tracker`` section (:func:`tracker_section`) the tracker drives."""
     st = scenario.sabertooth
+    kind, governed = navigator_setting(navigator)
     sections = {
         "link": {"port": port},
         **vehicle_sections(scenario),
         "sabertooth": {"mode": st.mode, "motor1_side": st.motor1_side,
                        "invert_motor1": st.invert_motor1, "invert_motor2": st.invert_motor2,
                        "deadband_us": st.deadband_us},
-        "navigator": {"kind": navigator, "rulebase": rulebase,
+        "navigator": {"kind": kind, **({"governor": True} if governed else {}),
+                      "rulebase": rulebase,
                       "goal_tolerance_m": GOAL_MARGIN * scenario.goal_tolerance_m,
                       "time_limit_s": scenario.time_limit_s},
         "log": {"dir": str(log_dir)},

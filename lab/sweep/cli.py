@@ -32,7 +32,7 @@ from lab.sweep.report import write_report
 from lab.sweep.rows import RowWriter, read_rows
 from lab.sweep.runner import check_options, run_case
 from lab.sweep.stats import groups, tally
-from pi_controller.control.policies import NAVIGATORS
+from pi_controller.control.policies import GOVERNED_NAVIGATORS, NAVIGATORS
 from pi_controller.errors import UGVError
 
 DEFAULT_OUT = "out/sweep/rows.jsonl"
@@ -50,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--count", type=int, default=10, help="cases per family (default 10)")
     parser.add_argument("--seed", type=int, default=0, help="sweep seed (default 0)")
     parser.add_argument("--navigator", default="switch",
-                        help=f"navigator or comma-separated navigators ({', '.join(NAVIGATORS)})")
+                        help="navigator or comma-separated navigators, or all "
+                             f"({', '.join(NAVIGATORS + GOVERNED_NAVIGATORS)}; default switch)")
     parser.add_argument("--profile", choices=PROFILES, default="field",
                         help="emulator realism profile (default field)")
     where = parser.add_mutually_exclusive_group()
@@ -135,7 +136,7 @@ def summary(rows: list[dict]) -> list[dict]:
 
 def main(argv: list[str]) -> int:
     args = build_parser().parse_args(argv)
-    navigators = _names(args.navigator, NAVIGATORS, "navigator")
+    navigators = _names(args.navigator, NAVIGATORS + GOVERNED_NAVIGATORS, "navigator")
     options = [RunOptions(n, args.profile, tuple(args.fault)) for n in navigators]
     for option in options:
         check_options(option)

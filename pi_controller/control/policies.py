@@ -101,6 +101,20 @@ POLICIES: dict[str, Callable[[Config, Waypoints], Policy]] = {
 NAVIGATORS = tuple(name for name in POLICIES if name != "track")
 """The policies that drive to the waypoints (``track`` follows its trajectory instead)."""
 
+GOVERNOR_SUFFIX = "+governor"
+GOVERNED_NAVIGATORS = tuple(name + GOVERNOR_SUFFIX for name in ("switch", "blend", "anfis",
+                                                                 "anfis-blend"))
+"""The thesis' navigators with the guard beneath them, as `ugv sim` and `ugv sweep` name them
+(``switch+governor`` is ``navigator.kind = "switch"`` with ``navigator.governor = true``)."""
+
+
+def navigator_setting(name: str) -> tuple[str, bool]:
+    """(``navigator.kind``, ``navigator.governor``) of a navigator name of `ugv sim` or
+    `ugv sweep`: a policy name, or one of :data:`GOVERNED_NAVIGATORS`."""
+    if name in GOVERNED_NAVIGATORS:
+        return name.removesuffix(GOVERNOR_SUFFIX), True
+    return name, False
+
 
 def policy_from_config(config: Config, waypoints: Waypoints) -> Policy:
     """The policy ``config.navigator.kind`` names, driving to ``waypoints``."""

@@ -58,6 +58,31 @@ def test_the_thesis_ch6_rule_base_reaches_the_ch6_goals_without_contact(tmp_path
     assert (navigator["rulebase"], navigator["obstacle_threshold_m"]) == ("simulation", 0.40)
 
 
+@pytest.mark.parametrize("scenario", ["ch7_case_1", "lab"])
+def test_the_thesis_ch6_rule_base_with_the_governor_beneath_reaches_the_cluttered_goals(
+        tmp_path, scenario: str) -> None:
+    """Among boxes the ch. 6 controller alone touches one with its flank (the test below); with
+    the guarded navigator's footprint governor beneath it, it arrives without contact."""
+    summary = sim(tmp_path, scenario, "--navigator", "switch+governor", "--rulebase",
+                  "simulation")
+    assert_safe_arrival(summary)
+    assert summary["first_contact"] is None
+    log = read_log(next((summary["out"] / "log").glob("ugv-*.jsonl")))
+    navigator = log.header["config"]["navigator"]
+    assert (navigator["kind"], navigator["governor"], navigator["rulebase"]) == (
+        "switch", True, "simulation")
+
+
+@pytest.mark.xfail(strict=True, reason="the ch. 6 rule base's Near sets end 0.40 m from the "
+                   "rangers: the 0.45 m-wide body turns too late and sweeps a box with its flank "
+                   "once the box has left the 45-degree cone (docs/DEVIATIONS.md)")
+@pytest.mark.parametrize("scenario", ["ch7_case_1", "lab"])
+def test_the_thesis_ch6_rule_base_alone_reaches_the_cluttered_goals(tmp_path,
+                                                                     scenario: str) -> None:
+    summary = sim(tmp_path, scenario, "--navigator", "switch", "--rulebase", "simulation")
+    assert summary["first_contact"] is None
+
+
 @pytest.mark.parametrize("navigator", ["switch", "blend"])
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_reaches_goal_with_one_percent_of_bytes_corrupted(tmp_path, scenario: str,

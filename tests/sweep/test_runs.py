@@ -127,3 +127,15 @@ def test_a_profile_the_emulator_lacks_is_refused(tmp_path) -> None:
     with pytest.raises(RunnerError, match="profile 'mud'"):
         run_case(case, RunOptions("switch", "mud"))
 
+
+
+def test_a_governed_thesis_navigator_runs_under_its_own_name(tmp_path) -> None:
+    """``switch+governor`` is the thesis' switch with the guard beneath it: its rows carry its
+    name and the governor's intervention count, which the plain switch has none of."""
+    case = scene_case(tmp_path, "box", "centre = [2.4, 2.0]\nradius = 0.3", limit=3.0)
+    plain, governed = (run_case(case, RunOptions(name, "ideal"))
+                       for name in ("switch", "switch+governor"))
+    assert (plain["navigator"], plain["governor_interventions"]) == ("switch", None)
+    assert governed["navigator"] == "switch+governor"
+    assert isinstance(governed["governor_interventions"], int)
+    assert governed["outcome"] == plain["outcome"] == "timeout"  # 3 s is too short for 6 m
