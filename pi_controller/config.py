@@ -158,7 +158,7 @@ class EstimatorConfig:
 
     compass: str = _key("arduino", choices=("arduino", "pi-i2c"))
     """Where the CMPS03 is read: through the firmware's frames, or on the Pi's own I2C bus."""
-    compass_weight: float = _key(0.02, 0.0, 1.0)
+    compass_weight: float = _key(0.1, 0.0, 1.0)
     """Complementary-filter weight of the compass heading per frame (0 = odometry only)."""
     compass_offset_deg: float = _key(0.0, -180.0, 180.0)
     """Compass reading when the vehicle faces magnetic north (world +y), degrees clockwise."""

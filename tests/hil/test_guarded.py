@@ -45,6 +45,16 @@ def test_guarded_reaches_every_shipped_goal_without_contact(tmp_path, scenario: 
     assert all("guard" in c and "interventions" in c["guard"] for c in cycles)
 
 
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_guarded_reaches_every_shipped_goal_without_contact_under_the_field_profile(
+        tmp_path, scenario: str) -> None:
+    """Under slip, HC-SR04 acoustics, drive mismatch and battery sag: the estimate stays
+    within 0.3 m of the truth (the compass fusion earns its keep) and the goal is reached."""
+    summary = sim(tmp_path, scenario, "--profile", "field")
+    assert_safe_arrival(summary)
+    assert summary["bad_lines"] == 0
+
+
 FLIP_UNSOLVED = ("thesis_lab_3",)
 """Left out with ``flip=0.01``: the dropped frames send the vehicle the right-hand way round
 the first box, where it stalls before the 0.335 m gap until the 30 s limit (no contact; over

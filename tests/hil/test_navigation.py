@@ -109,13 +109,11 @@ def test_thesis_lab_case_reached_without_contact(tmp_path, scenario: str, naviga
 
 
 FIELD_FAILURES = {
-    "ch7_case_1": "field: contact at t = 31.4 s with obstacles[2] (at fault, 0.08 m/s), goal "
-                  "not reached, pose error 0.60 m",
-    "lab": "field: stops 0.28 m from the goal (tolerance 0.25 m) believing it arrived, "
-           "pose error 0.37 m (encoder odometry over-turns by the slip's χ = 1.5)",
+    "lab": "field: the goal is not reached within the 60 s limit; among the boxes the reactive "
+           "switch forgets what left its cones (pose error 0.03 m: not the estimate)",
 }
-"""Shipped scenarios the default navigator fails under the field profile, as measured: the
-navigation and estimation work that follows must make them pass (strict: a pass is news)."""
+"""Shipped scenarios the thesis' switch fails under the field profile, as measured: the
+navigation work that follows must make them pass (strict: a pass is news)."""
 
 
 @pytest.mark.parametrize("scenario", [
