@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "avr_eeprom.h"
+#include "avr_extint.h"
 #include "avr_ioport.h"
 #include "avr_timer.h"
 #include "avr_twi.h"
@@ -576,7 +577,21 @@ void encoder_run(int i, int steps, avr_cycle_count_t period_cycles, avr_cycle_co
 }
 
 /* ---------------------------------------------------------------- set-up */
+/* simavr 1.6 emulates a low-level external interrupt (ISCn = 00, the reset value) with a
+ * cycle timer that runs every cycle while the pin is low and re-raises INTn whenever its flag
+ * is clear; that timer ends only when the pin goes high, not when the firmware switches the
+ * interrupt to edge mode. An encoder line the harness holds low from power-on (before the
+ * firmware's set-up) would so keep one such timer per line alive for the whole run: an INTn
+ * request after every instruction, the ISR running back to back, and the simulation several
+ * times slower (four lines on the Mega). The firmware uses edge modes only, so the harness
+ * turns the level emulation off, after every reset as well (simavr's reset turns it on):
+ * a low-level INTn then acts on the falling edge. */
+static void no_level_interrupt_polling(void) {
+    for (uint8_t i = 0; i < EXTINT_COUNT; ++i) avr_extint_set_strict_lvl_trig(avr, i, 0);
+}
+
 static void rearm_after_reset(void) {
+    no_level_interrupt_polling();
     /* A reset may cancel the harness's cycle timers along with the chip's: start them again. */
     avr_cycle_timer_cancel(avr, uart_feed, NULL);
     avr_cycle_timer_register_usec(avr, byte_gap_us, uart_feed, NULL);
@@ -615,6 +630,7 @@ int sim_open(const char* elf_path, const char* board_name) {
     avr = avr_make_mcu_by_name(board->mcu);
     if (!avr) return -1;
     avr_init(avr);
+    no_level_interrupt_polling();
     fw.frequency = F_CPU_HZ;
     avr_load_firmware(avr, &fw);
     avr->frequency = F_CPU_HZ;
