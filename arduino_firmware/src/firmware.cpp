@@ -36,6 +36,7 @@ void Firmware::poll() {
     if (now_us - last_pass_us_ > LOOP_BOUND_US) overrun_ = true;
     last_pass_us_ = now_us;
     const uint32_t now_ms = hal_.millis();
+    pass_ms_ = now_ms;
 
     // 1. Finish a compass read started in the previous pass, then send the frame. Done before
     //    any command so that a C,CAL cannot move the register pointer in between.

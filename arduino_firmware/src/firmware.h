@@ -40,6 +40,14 @@ class Firmware {
     void begin(uint16_t boot_count, bool watchdog_reset);
     // One pass of the main loop; returns within the bound documented in README.md.
     void poll();
+    // True when the next pass has nothing to do until an interrupt brings something (a
+    // received byte, a timer tick, an echo edge): main.cpp then idles the CPU. False while a
+    // compass read started at the frame tick waits to be finished by the very next pass, and
+    // when the millisecond clock (now_ms, read by the caller with interrupts off) has moved on
+    // since the pass read it: the tick that came meanwhile may make a frame or the failsafe
+    // due, and no further interrupt would wake the CPU for it before the next tick. Received
+    // bytes still waiting are the caller's to check (they arrive in an ISR).
+    bool idle(uint32_t now_ms) const { return !compass_pending_ && now_ms == pass_ms_; }
 
     // Inspection for the tests.
     uint8_t status_flags() const;
@@ -82,6 +90,7 @@ class Firmware {
     uint32_t next_frame_ms_ = 0;
     uint32_t begin_ms_ = 0;
     uint32_t last_pass_us_ = 0;
+    uint32_t pass_ms_ = 0;  // the millisecond clock as the last pass read it
     uint32_t dropped_ = 0;
     uint32_t stale_ = 0;
     uint32_t encoder_errors_ = 0;

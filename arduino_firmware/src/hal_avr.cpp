@@ -9,8 +9,29 @@
 // and platformio.ini set SERIAL_TX_BUFFER_SIZE=128 for the core (its default is 64).
 static_assert(SERIAL_TX_BUFFER_SIZE >= 128, "build the core with -DSERIAL_TX_BUFFER_SIZE=128");
 
+namespace {
+
+// The core's init() starts every timer for analogWrite(); the firmware uses Timer0 (millis,
+// micros) and Timer1 (the pulses) only. The others get no clock: they draw nothing, and their
+// pins stay plain I/O.
+void stop_unused_timers() {
+    TCCR2B = 0;
+    TCCR2A = 0;
+#if defined(TCCR5B)  // the Mega's Timers 3-5
+    TCCR3B = 0;
+    TCCR3A = 0;
+    TCCR4B = 0;
+    TCCR4A = 0;
+    TCCR5B = 0;
+    TCCR5A = 0;
+#endif
+}
+
+}  // namespace
+
 void AvrHal::begin() {
     motors::begin();  // first: the pulses are at 1500 us from the first period on
+    stop_unused_timers();
     Serial.begin(115200);
     encoders::begin();
     ranger_pins::begin();

@@ -1,6 +1,7 @@
 // Entry points of the vehicle firmware on the board: reset cause, watchdog, and the main loop
 // around Firmware (firmware.cpp), which holds the behaviour.
 #include <Arduino.h>
+#include <avr/sleep.h>
 #include <avr/wdt.h>
 
 #include "boot_store_avr.h"
@@ -55,6 +56,28 @@ void arm_watchdog() {
 AvrHal hal;
 Firmware firmware(hal);
 
+// Between passes with nothing to do, the CPU idles (SLEEP_MODE_IDLE: the clock stops for the
+// CPU only; timers, UART, TWI, pin-change and external interrupts and the watchdog run on) until
+// the next interrupt. Timer0's millis tick wakes it every 1.024 ms at the latest, so everything
+// the loop polls on the clock is seen within ~1 ms as before: the frame tick and the failsafe
+// are millis() edges, hence woken by the very tick that makes them due; a ranger ping is late
+// by at most one tick (pings 30-31 ms apart); echo and encoder edges are timed in their ISRs.
+// A received byte wakes the CPU through its RX interrupt. The check and the sleep are atomic:
+// interrupts are off while the receive buffer and the clock are looked at, and SEI lets one
+// more instruction (SLEEP) run before any interrupt, so neither a byte nor a millis tick that
+// came after the pass read its inputs is slept on.
+void idle_until_interrupt() {
+    noInterrupts();
+    if (firmware.idle(millis()) && Serial.available() == 0) {
+        set_sleep_mode(SLEEP_MODE_IDLE);
+        sleep_enable();
+        sei();
+        sleep_cpu();
+        sleep_disable();
+    }
+    interrupts();
+}
+
 }  // namespace
 
 void setup() {
@@ -72,4 +95,5 @@ void loop() {
         arm_watchdog();
     }
     firmware.poll();
+    idle_until_interrupt();
 }

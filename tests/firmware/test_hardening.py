@@ -15,7 +15,7 @@ from protocol.messages import Sender, Status, types_sent_by
 
 # Edge period (us per encoder, the two encoders half a period apart) at which both boards count
 # exactly, and one at which they cannot: the loss must then be on the wire.
-ENCODER_EXACT_PERIOD_US = 20
+ENCODER_EXACT_PERIOD_US = 26
 ENCODER_TOO_FAST_PERIOD_US = 8
 ENCODER_STEPS = 2000
 
@@ -164,11 +164,14 @@ def test_ranger_error_from_2cm_to_4m(scenario, board: str) -> None:
 
 @pytest.mark.parametrize("board", BOARDS)
 def test_main_loop_pass_and_interrupt_latency_bounds(scenario, board: str) -> None:
-    """The basic run's longest main-loop pass stays under the 5 ms bound, and no stretch with
+    """The basic run's longest main-loop pass, and the longest time between two passes (the
+    pass plus the CPU's idle before the next), stay under the 5 ms bound, and no stretch with
     interrupts off (ISRs included) is longer than 16 us (256 cycles)."""
     run = scenario(board, "basic")
     values = run.values
-    print(f"{board}: longest pass {values['pass_max_us']} us, interrupts off at most "
+    print(f"{board}: longest pass {values['pass_max_us']} us, longest period "
+          f"{values['period_max_us']} us, interrupts off at most "
           f"{values['irq_off_max_cycles']} cycles, {values['sim_per_wall']} x real time")
     assert float(values["pass_max_us"]) < 5000
+    assert float(values["pass_max_us"]) <= float(values["period_max_us"]) < 5000
     assert int(values["irq_off_max_cycles"]) <= 256

@@ -120,8 +120,12 @@ def test_handshake(lockstep: HostRun) -> None:
     assert t_hello < 0.05  # the answer to the host hello sent at once
     assert hello.firmware == "ugv-fw" and hello.protocol == PROTOCOL_VERSION
     assert hello.msgset == MESSAGE_SET_HASH
-    assert lockstep.frames and lockstep.frames[0][0] >= lockstep.hellos[0][0]
-    assert lockstep.bad_lines_seen <= 1  # a boot hello cut short by the port's opening
+    # Frames follow the hello. A boot hello cut short by the port's opening is a bad line, and
+    # the frame sent right after it may then be read before the answer to the host's hello.
+    assert lockstep.bad_lines_seen <= 1
+    early = [t for t, _ in lockstep.frames if t < lockstep.hellos[0][0]]
+    assert len(early) <= lockstep.bad_lines_seen
+    assert any(t > t_hello for t, _ in lockstep.frames)
 
 
 def test_frame_rate_within_five_percent_at_the_host(lockstep: HostRun) -> None:

@@ -382,3 +382,24 @@ TEST_CASE("the boot counter is stored once, after a stable run, never at boot") 
     CHECK(hal.stored_boot_counts == std::vector<uint16_t>{7});
     CHECK(fw.boot_count_stored());
 }
+
+TEST_CASE("idle: not after a frame tick that started a compass read, nor once the clock moved") {
+    FakeHal hal;
+    Firmware fw(hal);
+    fw.begin(0, false);
+    fw.poll();  // the first frame tick is at boot: the compass read starts
+    CHECK_FALSE(fw.idle(hal.millis()));
+    CHECK(of_type(hal, 'S').empty());
+    fw.poll();  // the very next pass finishes it and sends the frame
+    CHECK(fw.idle(hal.millis()));
+    CHECK(of_type(hal, 'S').size() == 1);
+    hal.now_us += 1000;  // a millis tick after the pass read the clock: one more pass first
+    CHECK_FALSE(fw.idle(hal.millis()));
+    fw.poll();
+    CHECK(fw.idle(hal.millis()));
+    hal.compass_present = false;  // a compass that does not answer: the frame goes out at once
+    hal.advance_ms(19);
+    fw.poll();
+    CHECK(fw.idle(hal.millis()));
+    CHECK(of_type(hal, 'S').size() == 2);
+}

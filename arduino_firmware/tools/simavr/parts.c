@@ -169,17 +169,39 @@ uint32_t irq_off_max_pc;
 static avr_cycle_count_t irq_off_since;
 static uint32_t irq_off_pc;
 
+avr_cycle_count_t period_max_cycles;
+static avr_cycle_count_t slept_cycles, slept_at_wdr;
+
+/* Marks the end of a run: a sleeping core wakes here at the latest, so the run ends on time. */
+static avr_cycle_count_t run_end(avr_t* a, avr_cycle_count_t when, void* param) {
+    (void)a;
+    (void)when;
+    (void)param;
+    return 0;
+}
+
 int sim_run_until(double ms) {
     const avr_cycle_count_t end = (avr_cycle_count_t)(ms * CYCLES_PER_MS);
+    if (end > avr->cycle) avr_cycle_timer_register(avr, end - avr->cycle, run_end, NULL);
     while (avr->cycle < end) {
         const uint32_t pc = avr->pc;
         /* A main-loop pass starts at its watchdog reset (WDR, 0x95A8): the longest time between
-         * two is the worst pass. */
+         * two is the worst loop period; the same less the time the CPU idled is the worst
+         * pass (its work, ISRs included). */
         if (pc + 1 <= avr->flashend && avr->flash[pc] == 0xA8 && avr->flash[pc + 1] == 0x95) {
-            if (last_wdr && avr->cycle - last_wdr > pass_max_cycles) pass_max_cycles = avr->cycle - last_wdr;
+            if (last_wdr) {
+                const avr_cycle_count_t period = avr->cycle - last_wdr;
+                const avr_cycle_count_t awake = period - (slept_cycles - slept_at_wdr);
+                if (period > period_max_cycles) period_max_cycles = period;
+                if (awake > pass_max_cycles) pass_max_cycles = awake;
+            }
             last_wdr = avr->cycle;
+            slept_at_wdr = slept_cycles;
         }
+        const avr_cycle_count_t before = avr->cycle;
+        const int was_asleep = avr->state == cpu_Sleeping;
         const int state = avr_run(avr);
+        if (was_asleep) slept_cycles += avr->cycle - before;
         /* The longest stretch with interrupts off (ISRs included): the worst-case latency an
          * edge can see before its ISR starts. */
         static int running;  /* interrupts were on once: the start-up code is over */
@@ -615,6 +637,11 @@ static void rearm_after_reset(void) {
     }
 }
 
+static void sleep_skips_ahead(avr_t* a, avr_cycle_count_t how_long) {
+    (void)a;
+    (void)how_long;
+}
+
 int sim_open(const char* elf_path, const char* board_name) {
     board = board_by_name(board_name);
     if (!board) {
@@ -635,6 +662,10 @@ int sim_open(const char* elf_path, const char* board_name) {
     avr_load_firmware(avr, &fw);
     avr->frequency = F_CPU_HZ;
     avr->log = LOG_ERROR;
+    /* simavr's own sleep callback waits on the wall clock for as long as the core sleeps; the
+     * harness keeps time itself (lock-step, or fil's realtime pacing), so a sleeping core only
+     * skips ahead to its next event. */
+    avr->sleep = sleep_skips_ahead;
 
     uint32_t flags = 0;
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);

@@ -62,7 +62,9 @@ void sim_resume_main_loop(void);
 /* The reset button: a reset that is not the watchdog's (SRAM kept, as on the chip). */
 void sim_external_reset(void);
 extern int resets;            /* resets seen after power-on */
-/* The longest main-loop pass so far (between two watchdog resets), in CPU cycles. */
+/* The longest main-loop period so far (between two watchdog resets), in CPU cycles, and the
+ * longest pass: the same less the time the CPU idled in it (the work, ISRs included). */
+extern avr_cycle_count_t period_max_cycles;
 extern avr_cycle_count_t pass_max_cycles;
 /* The longest stretch with interrupts off so far, in CPU cycles, and where it began. */
 extern avr_cycle_count_t irq_off_max_cycles;

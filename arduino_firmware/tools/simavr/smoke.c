@@ -622,8 +622,9 @@ int main(int argc, char** argv) {
     const double wall_s = (wall1.tv_sec - wall0.tv_sec) + (wall1.tv_nsec - wall0.tv_nsec) * 1e-9;
     printf("value simulated_s=%.3f wall_s=%.3f sim_per_wall=%.2f\n", sim_now_ms() / 1000, wall_s,
            sim_now_ms() / 1000 / wall_s);
-    printf("value pass_max_cycles=%lu pass_max_us=%.1f\n", (unsigned long)pass_max_cycles,
-           (double)pass_max_cycles / CYCLES_PER_US);
+    printf("value pass_max_cycles=%lu pass_max_us=%.1f period_max_cycles=%lu period_max_us=%.1f\n",
+           (unsigned long)pass_max_cycles, (double)pass_max_cycles / CYCLES_PER_US,
+           (unsigned long)period_max_cycles, (double)period_max_cycles / CYCLES_PER_US);
     printf("value irq_off_max_cycles=%lu irq_off_max_us=%.1f at_pc=0x%X\n", (unsigned long)irq_off_max_cycles,
            (double)irq_off_max_cycles / CYCLES_PER_US, irq_off_max_pc);
     printf("%d passed, %d failed\n", passed, failed);
