@@ -21,9 +21,10 @@ Measured in one run, per board:
    ranger's readings in the frames the firmware sends on the pty against it.
 
 Usage: ``.venv/bin/python bench/bench_firmware_loop.py [--seconds 5] [--realtime-seconds 2]``
-(builds with ``make -C arduino_firmware simavr`` first). Targets: capacity ≥ 1× real time (so
-realtime pacing is honest on a machine with two free cores), the world's CPU ≤ 25 % of the
-harness', ranger error ≤ 2 mm. Exits 1 when one is missed.
+(builds with ``make -C arduino_firmware simavr`` first). Targets: the harness alone and the loop
+≥ 1× real time on the wall clock, and the capacity ≥ 1× (so realtime pacing is honest on a
+machine with two free cores; the wall-clock ratios fall with the machine's load, the capacity
+does not), ranger error ≤ 2 mm. Exits 1 when one is missed.
 """
 
 from __future__ import annotations
@@ -50,12 +51,13 @@ BOARDS = ("uno", "mega")
 SMOKE = HARNESS.parent / "smoke"
 SCENARIO = "ch6_scenario_1"
 RANGES_MM = (20, 30, 50, 100, 200, 300, 500, 750, 1000, 1500, 2000, 2500, 3000, 3500, 3990)
-HOLD_STEPS = 150
+HOLD_STEPS = 200
 """Steps (ms) each distance of the ranger sweep is held."""
-SETTLE_STEPS = 100
-"""The first frames after a change may carry the previous echo: read the last 50 ms only."""
+SETTLE_STEPS = 140
+"""The first frames after a change may carry the previous echo: a sweep (up to 93 ms: pings
+30-31 ms apart), the echo (up to 23.5 ms) and a frame (20 ms) pass before the new distance is
+sure to be in a frame. Read the last 60 ms only."""
 TARGET_REAL_TIME = 1.0
-TARGET_WORLD_SHARE = 0.25
 TARGET_RANGE_MM = 2
 VALUE = re.compile(r"(\w+)=(\S+)")
 
@@ -195,7 +197,6 @@ def main(argv: list[str]) -> int:
             basic = smoke_values(board, "basic")
             sweep = ranger_sweep(board, link)
             worst_mm = max(sweep.values()) if len(sweep) == len(RANGES_MM) else 10_000
-            share = 1 - looped / alone
             print(f"{board}: harness alone {alone:5.2f}x real time on the wall clock, "
                   f"{args.seconds / alone_cpu:5.2f} simulated s per CPU s")
             print(f"{board}: in the loop (lock-step, {SCENARIO}) {looped:5.2f}x real time on "
@@ -210,11 +211,12 @@ def main(argv: list[str]) -> int:
                   f"({basic.get('irq_off_max_us')} µs)")
             print(f"{board}: ranger error 20-3990 mm through the channel: worst {worst_mm} mm; "
                   + ", ".join(f"{mm}:{sweep.get(mm, '-')}" for mm in RANGES_MM))
-            met = (capacity >= TARGET_REAL_TIME, share <= TARGET_WORLD_SHARE,
-                   worst_mm <= TARGET_RANGE_MM)
-            print(f"{board}: targets  capacity >= real time {'PASS' if met[0] else 'FAIL'}, "
-                  f"world CPU <= {TARGET_WORLD_SHARE:.0%} of the harness' "
-                  f"{'PASS' if met[1] else 'FAIL'}, ranger error {'PASS' if met[2] else 'FAIL'}")
+            met = (alone >= TARGET_REAL_TIME, looped >= TARGET_REAL_TIME,
+                   capacity >= TARGET_REAL_TIME, worst_mm <= TARGET_RANGE_MM)
+            print(f"{board}: targets  harness alone >= real time {'PASS' if met[0] else 'FAIL'}, "
+                  f"in the loop >= real time {'PASS' if met[1] else 'FAIL'}, capacity >= real "
+                  f"time {'PASS' if met[2] else 'FAIL'}, ranger error "
+                  f"{'PASS' if met[3] else 'FAIL'}")
             ok = ok and all(met)
     return 0 if ok else 1
 
