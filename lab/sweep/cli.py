@@ -17,6 +17,7 @@ import argparse
 import json
 from pathlib import Path
 
+from hil_emulator.firmware_loop import BOARDS
 from lab.sweep.cases import (
     Case,
     CaseError,
@@ -64,6 +65,12 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f"rows, one JSON object per run (default {DEFAULT_OUT})")
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows already in --out and run only the missing ones")
+    parser.add_argument("--firmware", metavar="PATH.elf",
+                        help="run every case with this firmware ELF in the loop under the "
+                             "simavr harness instead of the firmware model (as `ugv sim "
+                             "--firmware`; build it with: make -C arduino_firmware simavr)")
+    parser.add_argument("--board", choices=BOARDS, default="uno",
+                        help="with --firmware: the board the ELF is built for (default uno)")
     parser.add_argument("--write-cases", metavar="DIR",
                         help="only write each case as DIR/NAME.toml (for `ugv sim`), run nothing")
     return parser
@@ -136,7 +143,8 @@ def summary(rows: list[dict]) -> list[dict]:
 def main(argv: list[str]) -> int:
     args = build_parser().parse_args(argv)
     navigators = _names(args.navigator, NAVIGATORS, "navigator")
-    options = [RunOptions(n, args.profile, tuple(args.fault)) for n in navigators]
+    options = [RunOptions(n, args.profile, tuple(args.fault), args.firmware, args.board)
+               for n in navigators]
     for option in options:
         check_options(option)
     executor = {"workers": args.workers, "dask_address": args.dask}

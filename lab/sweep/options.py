@@ -15,9 +15,13 @@ __all__ = ["PROFILES", "RunOptions"]
 @dataclass(frozen=True)
 class RunOptions:
     """How a case is run: navigator (a policy name: ``switch``, ``blend``, ``anfis``, …),
-    emulator realism profile (one of :data:`PROFILES`) and emulator faults (``--fault``
-    strings of `ugv emulate`)."""
+    emulator realism profile (one of :data:`PROFILES`), emulator faults (``--fault``
+    strings of `ugv emulate`) and, optionally, the real firmware in the loop."""
 
     navigator: str = "switch"
     profile: str = "field"
     faults: tuple[str, ...] = ()
+    firmware: str | None = None
+    """An ELF to run in the loop under the simavr harness instead of the firmware model."""
+    board: str = "uno"
+    """The board the ``firmware`` ELF is built for (``uno`` or ``mega``)."""

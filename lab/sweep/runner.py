@@ -9,16 +9,28 @@ run on any machine and with any executor, and ``ugv sim FILE --inprocess --navig
 --profile PROFILE [--fault F]`` on the file :func:`lab.sweep.cases.write_case` writes
 reproduces it exactly (``ugv sim FILE`` runs it over a pty, tested to agree,
 tests/sweep/test_agreement.py).
+
+With :attr:`RunOptions.firmware` the case runs instead with the real firmware in the loop, as
+`ugv sim FILE --firmware ELF --board BOARD` runs it (that very function, over the pty, the
+ELF under the simavr harness at lock-step): the same row, from the same summary and frames.
 """
 
 from __future__ import annotations
 
+import json
+import tempfile
+from pathlib import Path
+
+from hil_emulator.faults import FaultError
+from hil_emulator.firmware_loop import FirmwareLoopError, check_faults, check_files
 from hil_emulator.realism import PROFILES
-from lab.sweep.cases import Case
+from hil_emulator.scenario import load_scenario
+from lab.sweep.cases import Case, write_case
 from lab.sweep.options import RunOptions
 from lab.sweep.outcome import error_row, run_row
 from pi_controller.errors import UGVError
 from ugv.inprocess import InProcessError, fault_plan, run_inprocess
+from ugv.sim import run_sim
 
 
 class RunnerError(UGVError, ValueError):
@@ -31,14 +43,19 @@ def check_options(options: RunOptions) -> None:
         raise RunnerError(f"profile {options.profile!r}: the emulator's realism profiles are "
                           f"{', '.join(PROFILES)}")
     try:
-        fault_plan(list(options.faults))
-    except InProcessError as error:
+        plan = fault_plan(list(options.faults))
+        if options.firmware is not None:
+            check_files(Path(options.firmware))
+            check_faults(plan)
+    except (InProcessError, FirmwareLoopError, FaultError) as error:
         raise RunnerError(str(error)) from None
 
 
 def run_case(case: Case, options: RunOptions) -> dict:
     """Run ``case`` with ``options`` and return its row (an ``error`` row if it fails)."""
     check_options(options)
+    if options.firmware is not None:
+        return run_case_with_firmware(case, options)
     try:
         scenario = case.scenario(options.profile)
         run = run_inprocess(scenario, navigator=options.navigator,
@@ -46,3 +63,23 @@ def run_case(case: Case, options: RunOptions) -> dict:
     except (UGVError, ValueError) as error:  # a scenario the loader refuses is a ValueError
         return error_row(case, options, str(error))
     return run_row(case, options, scenario, run.summary, run.trace.of_type("frame"))
+
+
+def run_case_with_firmware(case: Case, options: RunOptions) -> dict:
+    """``case`` with the real firmware in the loop: what `ugv sim FILE --firmware ELF` does
+    (:func:`ugv.sim.run_sim`: the emulator with the ELF under the simavr harness, the
+    controller process on its pty, lock-step pacing), on the case written as a scenario file;
+    the row from the run's summary and the trace's ground-truth frames, as in-process."""
+    with tempfile.TemporaryDirectory(prefix="ugv-sweep-fw-") as tmp:
+        out = Path(tmp)
+        try:
+            scenario = load_scenario(write_case(case, out / f"{case.name}.toml"),
+                                     options.profile)
+            summary = run_sim(scenario, out / "run", navigator=options.navigator,
+                              faults=list(options.faults), firmware=options.firmware,
+                              board=options.board)
+        except (UGVError, ValueError) as error:
+            return error_row(case, options, str(error))
+        lines = (out / "run" / "trace.jsonl").read_text(encoding="utf-8").splitlines()
+        frames = [r for r in map(json.loads, lines) if r.get("type") == "frame"]
+    return run_row(case, options, scenario, summary, frames)
