@@ -1,16 +1,20 @@
 """`ugv sweep --firmware`: a tiny sweep with the Uno ELF in the loop under the simavr harness
 (what `ugv sim --firmware` runs), against the same cases in-process with the firmware model.
 
-The rows must have the in-process rows' schema and, case by case, the same outcome. Paths are
-not compared here: on these generated rooms the two runs may part early (see the run's
-``path_length_m``); the path tolerance of the firmware loop (5 %) is measured on the thesis'
-scenarios in tests/hil/test_firmware_loop.py.
+The rows must have the in-process rows' schema and, case by case, the same outcome. In
+lock-step the harness does not wait for the controller process, so a firmware run is not
+repeatable to the frame: the cases are two hand-made scenes whose outcome does not hang on a
+frame (a clear run to the goal, a box well off the line), so outcome and path are compared —
+the path within 5 %, the firmware loop's tolerance on the thesis' scenarios
+(tests/hil/test_firmware_loop.py).
 """
 
 import importlib.util
 import json
 import sys
 from pathlib import Path
+
+import pytest
 
 from lab.sweep.rows import ROW_FIELDS
 from ugv.cli import main as ugv
@@ -24,26 +28,49 @@ avr_build = firmware_fixtures.avr_build
 elves = firmware_fixtures.elves
 smoke_harness = firmware_fixtures.smoke_harness  # builds `make simavr`, fil included
 
-SWEEP = ["sweep", "room", "--count", "2", "--seed", "3", "--workers", "1", "--json"]
+SCENE = """\
+name = "{name}"
+seed = 2
+time_limit_s = 12.0
+[bounds]
+min = [0.0, 0.0]
+max = [5.0, 3.0]
+[start]
+x = 0.6
+y = 1.5
+heading_deg = 0.0
+[goal]
+waypoints = [[4.2, 1.5]]
+{obstacles}"""
+
+SCENES = {"clear": "", "box_off_line": '[[obstacles]]\nshape = "circle"\ncentre = [2.4, 2.6]\n'
+                                        "radius = 0.15\n"}
 
 
 def rows(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
-def test_firmware_in_the_loop_rows_match_the_in_process_outcomes(
+def test_firmware_in_the_loop_rows_match_the_in_process_ones(
         tmp_path: Path, smoke_harness: Path, elves: dict[str, Path], capsys) -> None:
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    for name, obstacles in SCENES.items():
+        (scenes / f"{name}.toml").write_text(SCENE.format(name=name, obstacles=obstacles))
+    sweep = ["sweep", str(scenes), "--workers", "1", "--json"]
     firmware_out, model_out = tmp_path / "firmware.jsonl", tmp_path / "model.jsonl"
-    assert ugv([*SWEEP, "--out", str(firmware_out), "--firmware", str(elves["uno"])]) == 0
+    assert ugv([*sweep, "--out", str(firmware_out), "--firmware", str(elves["uno"])]) == 0
     assert json.loads(capsys.readouterr().out.splitlines()[-1])["runs"] == 2
-    assert ugv([*SWEEP, "--out", str(model_out)]) == 0
+    assert ugv([*sweep, "--out", str(model_out)]) == 0
     with_firmware, with_model = rows(firmware_out), rows(model_out)
-    assert [r["case"] for r in with_firmware] == [r["case"] for r in with_model]
+    assert [r["case"] for r in with_firmware] == [r["case"] for r in with_model] == [
+        "box_off_line", "clear"]
     for fw, model in zip(with_firmware, with_model, strict=True):
         assert set(fw) == set(model) == set(ROW_FIELDS)
         assert fw["error"] is None
-        assert fw["outcome"] == model["outcome"], (fw["case"], fw["outcome"], model["outcome"])
-        assert fw["path"] and fw["path_length_m"] > 0
+        assert fw["outcome"] == model["outcome"] == "success", (fw["case"], fw, model)
+        assert fw["path_length_m"] == pytest.approx(model["path_length_m"], rel=0.05)
+        assert fw["path"][0] == model["path"][0] == [0.6, 1.5]
 
 
 def test_a_missing_elf_is_refused_before_running(tmp_path: Path, capsys) -> None:
