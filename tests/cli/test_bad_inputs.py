@@ -229,7 +229,9 @@ def test_sim_help_shows_defaults_the_fault_words_and_the_exit_codes() -> None:
                           text=True, check=True, env={**os.environ, "COLUMNS": "100"})
     text = " ".join(done.stdout.split())
     assert "(default: guarded)" in text and "(default: max)" in text
-    assert f"--navigator {{{','.join(POLICIES)}}} guarded: ours" in text
+    assert "--navigator NAVIGATOR guarded: ours" in text
+    assert all(f"{name}:" in text or f"{name}," in text for name in POLICIES)
+    assert "switch+governor, blend+governor, anfis+governor" in text
     assert "switch: the thesis' hard OA/TR switch" in text
     assert "flip=P flip one bit of each byte with probability P (per byte)" in text
     assert "vanish=S@T the device disappears at T for S seconds" in text
