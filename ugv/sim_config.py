@@ -12,6 +12,11 @@ from hil_emulator.scenario import Scenario
 from pi_controller.control.policies import navigator_setting
 from pi_controller.tracking.references import TRAJECTORIES
 
+HELLO_RETRY_S = 1.5
+"""The simulated controller's ``link.hello_retry_s`` (s): past the emulated bootloader's 1.0 s
+(hil_emulator/firmware.py), so its first ask never races the boot hello and a lock-step run
+over the pty starts the same way every time (the default, 1.0 s, would tie with it)."""
+
 GOAL_MARGIN = 0.5
 """The controller stops within this share of the scenario's goal tolerance: the scenario's
 tolerance is what the ground truth accepts, and the estimate is off by a few centimetres."""
@@ -56,7 +61,7 @@ def controller_config(scenario: Scenario, port: str, navigator: str, rulebase: s
     st = scenario.sabertooth
     kind, governed = navigator_setting(navigator)
     sections = {
-        "link": {"port": port},
+        "link": {"port": port, "hello_retry_s": HELLO_RETRY_S},
         **vehicle_sections(scenario),
         "sabertooth": {"mode": st.mode, "motor1_side": st.motor1_side,
                        "invert_motor1": st.invert_motor1, "invert_motor2": st.invert_motor2,

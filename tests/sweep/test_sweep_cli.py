@@ -17,7 +17,8 @@ def test_unknown_family_is_named(capsys) -> None:
 
 def test_unknown_navigator_is_named(capsys) -> None:
     assert ugv(["sweep", "room", "--navigator", "switch,fancy"]) == 1
-    assert ("unknown navigator fancy (known: guarded, switch, blend, anfis, anfis-blend)"
+    assert ("unknown navigator fancy (known: guarded, switch, blend, anfis, anfis-blend, "
+            "switch+governor, blend+governor, anfis+governor, anfis-blend+governor)"
             in capsys.readouterr().err)
 
 
