@@ -24,13 +24,12 @@ def short_room(index: int, folder):
     return load_scenario(write_case(case, folder / f"{case.name}.toml"))
 
 
+@pytest.mark.parametrize("navigator", ["switch", "guarded"])
 @pytest.mark.parametrize("index", range(SEEDS))
-def test_in_process_and_pty_runs_agree(tmp_path, index: int) -> None:
+def test_in_process_and_pty_runs_agree(tmp_path, index: int, navigator: str) -> None:
     scenario = short_room(index, tmp_path)
-    # the thesis' switch: the runner is the subject (guarded's paths differ by up to ~5 %
-    # between the two, an open case in pi_controller/guarded/README.md)
-    mine = run_inprocess(scenario, navigator="switch").summary
-    theirs = run_sim(scenario, tmp_path / "pty", navigator="switch")
+    mine = run_inprocess(scenario, navigator=navigator).summary
+    theirs = run_sim(scenario, tmp_path / "pty", navigator=navigator)
     assert (mine["reached"], mine["collided"]) == (theirs["reached"], theirs["collided"])
     assert (mine["first_contact"] is None) == (theirs["first_contact"] is None)
     assert mine["path_length_m"] > 0.02  # it moved
