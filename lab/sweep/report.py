@@ -3,7 +3,9 @@
 - ``report.md``: one table row per family × navigator — runs, success rate with its 95 %
   Wilson interval, collisions at fault and not, timeouts, give-ups, errors, the median minimum
   clearance (m) and the median ratio of path length to the shortest way over successful runs —
-  then the worst runs, each with the `ugv sim` command that reproduces it.
+  then per navigator over all families the same with the at-fault contacts split into
+  static obstacles and walls, and movers (each with its share of the runs), then the worst
+  runs, each with the `ugv sim` command that reproduces it.
 - ``dashboard.png``: success rate per family with its interval (one bar per navigator), the
   histogram of minimum clearances, and thumbnails of the ``WORST_SHOWN`` worst runs: layout at
   t = 0 (movers outlined), the shortest way (dashed), the driven path and the first contact.
@@ -17,7 +19,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from lab.sweep.cases import Case, write_case
-from lab.sweep.stats import Tally, groups, tally, worst
+from lab.sweep.stats import Tally, by_navigator, groups, tally, worst
 
 WORST_SHOWN = 12
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange",
@@ -26,6 +28,10 @@ OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "t
 
 def _fmt(value: float, digits: int = 2) -> str:
     return "–" if value is None or math.isnan(value) else f"{value:.{digits}f}"
+
+
+def _share(count: int, runs: int) -> str:
+    return f"{100 * count / runs:.1f} %" if runs else "–"
 
 
 def markdown(rows: list[dict], title: str = "Sweep report") -> str:
@@ -46,6 +52,20 @@ def markdown(rows: list[dict], title: str = "Sweep report") -> str:
                      f"{100 * lo:.1f}–{100 * hi:.1f} % | {t.collisions_at_fault} | "
                      f"{t.collisions_not_at_fault} | {t.timeouts} | {t.gave_up} | {t.errors} | "
                      f"{_fmt(t.median_clearance_m)} | {_fmt(t.median_path_ratio)} |")
+    lines += ["", "## All families", "",
+              "| navigator | runs | success | 95 % interval | at fault: static and walls | "
+              "at fault: movers | not at fault | timeouts | gave up | errors | median path "
+              "ratio |",
+              "|---|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|"]
+    for navigator, group in by_navigator(rows).items():
+        t = tally(group)
+        lo, hi = t.interval
+        movers = t.collisions_at_fault_movers
+        static = t.collisions_at_fault - movers
+        lines.append(f"| {navigator} | {t.runs} | {100 * t.success_rate:.1f} % | "
+                     f"{100 * lo:.1f}–{100 * hi:.1f} % | {static} ({_share(static, t.runs)}) | "
+                     f"{movers} ({_share(movers, t.runs)}) | {t.collisions_not_at_fault} | "
+                     f"{t.timeouts} | {t.gave_up} | {t.errors} | {_fmt(t.median_path_ratio)} |")
     lines += ["", f"## Worst {min(WORST_SHOWN, len(rows))} runs", ""]
     for row in worst(rows, WORST_SHOWN):
         contact = row["contact"]

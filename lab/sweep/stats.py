@@ -36,6 +36,7 @@ class Tally:
     runs: int
     successes: int
     collisions_at_fault: int
+    collisions_at_fault_movers: int  # of the at-fault ones, those with a mover
     collisions_not_at_fault: int
     timeouts: int
     gave_up: int
@@ -67,16 +68,25 @@ def tally(rows: Iterable[dict]) -> Tally:
     rows = list(rows)
     outcomes = Counter(r["outcome"] for r in rows)
     collisions = [r for r in rows if r["outcome"] == "collision"]
-    at_fault = sum(1 for r in collisions if r["at_fault"])
+    at_fault = [r for r in collisions if r["at_fault"]]
     return Tally(
-        runs=len(rows), successes=outcomes["success"], collisions_at_fault=at_fault,
-        collisions_not_at_fault=len(collisions) - at_fault, timeouts=outcomes["timeout"],
+        runs=len(rows), successes=outcomes["success"], collisions_at_fault=len(at_fault),
+        collisions_at_fault_movers=sum(1 for r in at_fault if r["contact"]["kind"] == "mover"),
+        collisions_not_at_fault=len(collisions) - len(at_fault), timeouts=outcomes["timeout"],
         gave_up=outcomes["gave_up"], errors=outcomes["error"],
         median_clearance_m=_median([r["min_clearance_m"] for r in rows
                                     if r["min_clearance_m"] is not None]),
         median_path_ratio=_median([r["path_ratio"] for r in rows
                                    if r["outcome"] == "success"]),
     )
+
+
+def by_navigator(rows: Iterable[dict]) -> dict[str, list[dict]]:
+    """Rows by navigator over all families, in order of first appearance."""
+    out: dict[str, list[dict]] = {}
+    for row in rows:
+        out.setdefault(row["navigator"], []).append(row)
+    return out
 
 
 def groups(rows: Iterable[dict]) -> dict[tuple[str, str], list[dict]]:

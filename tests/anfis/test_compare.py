@@ -15,6 +15,7 @@ def row(case: str, navigator: str, outcome: str, path: float, time: float,
         family: str = "room", at_fault: bool | None = None) -> dict:
     return {"case": case, "family": family, "navigator": navigator, "outcome": outcome,
             "at_fault": at_fault, "min_clearance_m": 0.3 if outcome == "success" else 0.0,
+            "contact": None if at_fault is None else {"kind": "static", "at_fault": at_fault},
             "path_length_m": path, "time_s": time, "path_ratio": path / 5.0,
             "mode_switches": 3, "error": None}
 

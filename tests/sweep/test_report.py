@@ -5,10 +5,11 @@ from lab.sweep.report import markdown, write_report
 from lab.sweep.rows import ROW_FIELDS
 
 
-def row(case, navigator: str, outcome: str, at_fault=None, clearance=0.3) -> dict:
+def row(case, navigator: str, outcome: str, at_fault=None, clearance=0.3,
+        kind: str = "static") -> dict:
     plan = case.plan
     contact = None if at_fault is None else {"t_s": 4.0, "with": "obstacles[0]",
-                                             "kind": "static", "point": list(plan[1]),
+                                             "kind": kind, "point": list(plan[1]),
                                              "at_fault": at_fault}
     return {**dict.fromkeys(ROW_FIELDS), "case": case.name, "family": case.family,
             "navigator": navigator, "outcome": outcome, "contact": contact,
@@ -23,10 +24,16 @@ def test_table_and_worst_runs_and_dashboard(tmp_path) -> None:
     traps = [make_case(CaseKey("trap", 2, i)) for i in range(6)]
     rows = [row(c, "switch", "success") for c in rooms[:6]]
     rows += [row(rooms[6], "switch", "collision", True), row(rooms[7], "switch", "timeout")]
-    rows += [row(c, "blend", "collision", i % 2 == 0) for i, c in enumerate(traps)]
+    rows += [row(c, "blend", "collision", i % 2 == 0, kind="mover" if i == 0 else "static")
+             for i, c in enumerate(traps)]
     text = markdown(rows)
     assert "| room | switch | 8 | 75.0 % | 40.9–92.9 % | 1 | 0 | 1 | 0 | 0 |" in text
     assert "| trap | blend | 6 | 0.0 % | 0.0–39.0 % | 3 | 3 | 0 | 0 | 0 |" in text
+    # over all families, at-fault contacts split by what was hit, each with its share of runs
+    assert ("| switch | 8 | 75.0 % | 40.9–92.9 % | 1 (12.5 %) | 0 (0.0 %) | 0 | 1 | 0 | 0 | "
+            "1.10 |") in text
+    assert ("| blend | 6 | 0.0 % | 0.0–39.0 % | 2 (33.3 %) | 1 (16.7 %) | 3 | 0 | 0 | 0 | "
+            "– |") in text
     worst = [line for line in text.splitlines() if line.startswith("- `")]
     assert len(worst) == 12
     assert worst[0].startswith(f"- `{rooms[6].name}` switch: collision, contact with "

@@ -24,20 +24,24 @@ def test_wilson_interval_without_trials_and_bad_counts() -> None:
         wilson_interval(3, 2)
 
 
-def row(case: str, outcome: str, at_fault=None, clearance=0.2, ratio=1.1) -> dict:
+def row(case: str, outcome: str, at_fault=None, clearance=0.2, ratio=1.1,
+        kind="static") -> dict:
+    contact = None if at_fault is None else {"kind": kind, "at_fault": at_fault}
     return {"case": case, "family": "room", "navigator": "switch", "outcome": outcome,
-            "at_fault": at_fault, "min_clearance_m": clearance, "path_ratio": ratio}
+            "at_fault": at_fault, "contact": contact, "min_clearance_m": clearance,
+            "path_ratio": ratio}
 
 
 ROWS = [row("a", "success", clearance=0.30, ratio=1.05), row("b", "success", ratio=1.25),
         row("c", "collision", True, 0.0), row("d", "collision", False, 0.0),
-        row("e", "collision", True, 0.0), row("f", "timeout", clearance=0.05),
+        row("e", "collision", True, 0.0, kind="mover"), row("f", "timeout", clearance=0.05),
         row("g", "gave_up", clearance=0.1), row("h", "error", clearance=None, ratio=None)]
 
 
 def test_tally_splits_collisions_by_fault() -> None:
     t = tally(ROWS)
     assert (t.runs, t.successes, t.collisions_at_fault, t.collisions_not_at_fault) == (8, 2, 2, 1)
+    assert t.collisions_at_fault_movers == 1
     assert (t.timeouts, t.gave_up, t.errors) == (1, 1, 1)
     assert t.success_rate == 0.25 and t.interval == wilson_interval(2, 8)
     assert t.median_path_ratio == pytest.approx(1.15)
