@@ -24,6 +24,7 @@ charge drawn, updated at every event of the plant.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -187,39 +188,45 @@ class Plant:
         """The firmware's CMPS03 calibration write at ``point`` 1..4, at the current heading."""
         self.compass.calibrate(point, self.vehicle.theta)
 
-    def truth(self) -> dict:
-        """JSON-able ground truth now (SI units: m, rad, s, m/s, rad/s, V, A)."""
-        veh, t = self.vehicle, self.t_s
+    def truth(self, num: Callable[[float], float | None] = float) -> dict:
+        """JSON-able ground truth now (SI units: m, rad, s, m/s, rad/s, V, A), each float
+        passed through ``num`` (:func:`hil_emulator.trace.rounded`: in trace form, as the
+        rig writes every frame's)."""
+        veh, t, monitor, rangers = self.vehicle, self.t_s, self.monitor, self.rangers
         wl, wr = veh.wheel_speeds
         il, ir = veh.currents
+        collision, reached_at = monitor.first_collision, self.goal_reached_at_s
+        goal_m = self.goal_distance_m
         return {
             "type": "truth",
-            "t": t,
-            "pose": {"x": veh.x, "y": veh.y, "theta": veh.heading},
-            "v": veh.v,
-            "omega": veh.yaw_rate,
-            "wheel_speed": {"left": wl, "right": wr},
+            "t": num(t),
+            "pose": {"x": num(veh.x), "y": num(veh.y), "theta": num(veh.heading)},
+            "v": num(veh.v),
+            "omega": num(veh.yaw_rate),
+            "wheel_speed": {"left": num(wl), "right": num(wr)},
             "motor": {
-                "voltage": {"left": veh.e_left, "right": veh.e_right},
-                "current": {"left": il, "right": ir},
+                "voltage": {"left": num(veh.e_left), "right": num(veh.e_right)},
+                "current": {"left": num(il), "right": num(ir)},
             },
             "pulses_us": list(self.pulses_us),
-            "obstacles": self.world.obstacle_states(t),
+            "obstacles": self.world.obstacle_states(t, num),
             "sensors": {
-                "range_true_m": dict(self.rangers.truth_m),
-                "range_mm": dict(self.rangers.readings),
-                "heading_true_decideg": self.compass.true_heading_deg(veh.theta) * 10.0,
+                "range_true_m": {k: None if v is None else num(v)
+                                 for k, v in rangers.truth_m.items()},
+                "range_mm": dict(rangers.readings),
+                "heading_true_decideg": num(self.compass.true_heading_deg(veh.theta) * 10.0),
             },
             "faults": self.faults.as_dict(),
-            "collided": self.collided,
-            "first_collision": self.monitor.first_collision,
-            "clearance_m": self.monitor.clearance(t, veh.x, veh.y, veh.theta),
-            "min_clearance_m": self.min_clearance_m,
+            "collided": monitor.collided,
+            "first_collision": None if collision is None else {
+                "t": num(collision["t"]), "with": collision["with"]},
+            "clearance_m": num(monitor.clearance(t, veh.x, veh.y, veh.theta)),
+            "min_clearance_m": num(monitor.min_clearance_m),
             "goal": {
-                "distance_m": self.goal_distance_m,
-                "reached": self.goal_reached,
+                "distance_m": num(goal_m),
+                "reached": goal_m <= self.scenario.goal_tolerance_m,
                 "waypoint_index": self.waypoint_index,
-                "reached_at_s": self.goal_reached_at_s,
+                "reached_at_s": None if reached_at is None else num(reached_at),
             },
         }
 

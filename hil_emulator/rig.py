@@ -30,7 +30,7 @@ from hil_emulator.faults import FaultPlan, TimedFault
 from hil_emulator.firmware import FirmwareModel
 from hil_emulator.plant import Plant
 from hil_emulator.scenario import Scenario
-from hil_emulator.trace import TraceRecorder, TraceWriter
+from hil_emulator.trace import Normalised, TraceRecorder, TraceWriter, rounded
 from hil_emulator.wire import Release, Wire
 
 LINE_ENDS = b"\r\n"
@@ -285,4 +285,4 @@ class Rig:
             self.trace.write({"type": "frame", "t": t_s, "seq": fw.last_frame_seq,
                               "boot": fw.boot_count, "failsafe": fw.failsafe,
                               "last_command_t": fw.last_command_s,
-                              "truth": self.plant.truth()})
+                              "truth": Normalised(self.plant.truth(rounded))})

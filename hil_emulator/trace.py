@@ -30,9 +30,24 @@ class TraceError(ValueError):
         self.line = line
 
 
+def rounded(value: float) -> float | None:
+    """``value`` as a trace holds it: ``FLOAT_DIGITS`` decimals, −0.0 as 0.0, None if not
+    finite."""
+    return round(value, FLOAT_DIGITS) + 0.0 if math.isfinite(value) else None
+
+
+class Normalised(dict):
+    """A record part built already in trace form (floats through :func:`rounded`, lists, no
+    tuples), which :func:`normalise` passes on as it is: the ground truth of every frame is
+    built so (:meth:`hil_emulator.plant.Plant.truth`), without a second walk through it."""
+
+
 def normalise(value: Any) -> Any:
-    """A JSON-able copy of ``value`` with floats rounded and tuples as lists."""
+    """A JSON-able copy of ``value`` with floats rounded and tuples as lists (a
+    :class:`Normalised` part as it is)."""
     kind = type(value)  # the common exact types first: a trace holds thousands of values
+    if kind is Normalised:
+        return value
     if kind is dict:  # a float value rounded here, without a call
         return {k if type(k) is str else str(k):
                 (round(v, FLOAT_DIGITS) + 0.0 if math.isfinite(v) else None)

@@ -40,6 +40,7 @@ its own running minimum would be checked at every step.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -236,6 +237,7 @@ class Obstacle:
         else:
             self.bound_radius = max(math.hypot(px - cx, py - cy) for px, py in spec.shape.vertices)
         self._centre0 = (cx, cy)
+        self._rest: tuple[Callable, dict] | None = None  # a static obstacle's state, by num
         self._turn_sign = 0.0  # +1 counter-clockwise vertices, −1 clockwise (polygons)
         if isinstance(spec.shape, Polygon):
             closed = geometry.edges(spec.shape.vertices)
@@ -265,18 +267,26 @@ class Obstacle:
         oy, _ = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
         return ox, oy
 
-    def state(self, t: float) -> dict:
-        """JSON-able pose record at time ``t``: reference point and velocity (m, m/s)."""
+    def state(self, t: float, num: Callable[[float], float | None] = float) -> dict:
+        """JSON-able pose record at time ``t``: reference point and velocity (m, m/s), each
+        float passed through ``num`` (see :meth:`World.obstacle_states`). A static
+        obstacle's is the same at every time: made once per ``num``, copied after."""
+        rest = self._rest
+        if rest is not None and rest[0] is num:
+            return dict(rest[1])
         ox, oy = self.offset(t)
         dt = t - self._t0
         _, sx = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
         _, sy = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
-        return {
-            "x": self._centre0[0] + ox,
-            "y": self._centre0[1] + oy,
-            "vx": sx * self._vel[0],
-            "vy": sy * self._vel[1],
+        state = {
+            "x": num(self._centre0[0] + ox),
+            "y": num(self._centre0[1] + oy),
+            "vx": num(sx * self._vel[0]),
+            "vy": num(sy * self._vel[1]),
         }
+        if not self.moving:
+            self._rest = (num, dict(state))
+        return state
 
     def distance_to_polygon(self, t: float, poly: list[Point]) -> float:
         """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint) at time t."""
@@ -437,9 +447,11 @@ class World:
                 hits += ob.cone_hits(t, px, py, ux, uy, cos_half, edge_dirs)
         return [h for h in hits if h.distance_m <= reach_m]
 
-    def obstacle_states(self, t: float) -> list[dict]:
-        """JSON-able list of obstacle poses at time t."""
-        return [ob.state(t) for ob in self.obstacles]
+    def obstacle_states(self, t: float, num: Callable[[float], float | None] = float
+                        ) -> list[dict]:
+        """JSON-able list of obstacle poses at time t, each float passed through ``num``
+        (:func:`hil_emulator.trace.rounded`: as a trace holds them)."""
+        return [ob.state(t, num) for ob in self.obstacles]
 
 
 class ClearanceMonitor:
