@@ -78,6 +78,37 @@ def edges(poly: Sequence[Point]) -> list[tuple[Point, Point]]:
     return [(poly[i], poly[(i + 1) % len(poly)]) for i in range(len(poly))]
 
 
+Edge = tuple[float, float, float, float, float]
+"""One edge a–b as (ax, ay, dx, dy, den): start, direction b − a and its squared length."""
+
+
+def edge_table(poly: Sequence[Point]) -> list[Edge]:
+    """The polygon's edges (closing the loop) as :data:`Edge` rows, for
+    :func:`least_point_edge_distance`: made once per polygon, not per distance."""
+    rows = []
+    for a, b in edges(poly):
+        ax, ay = a
+        dx, dy = b[0] - ax, b[1] - ay
+        rows.append((ax, ay, dx, dy, dx * dx + dy * dy))
+    return rows
+
+
+def least_point_edge_distance(points: Sequence[Point], table: Sequence[Edge]) -> float:
+    """The least :func:`point_segment_distance` from any of ``points`` to any edge of
+    ``table`` (the same arithmetic, so the same value to the last bit; inf if either is
+    empty)."""
+    best = INF
+    hypot = math.hypot
+    for ax, ay, dx, dy, den in table:
+        for px, py in points:
+            qx, qy = px - ax, py - ay
+            t = 0.0 if den == 0.0 else max(0.0, min(1.0, (qx * dx + qy * dy) / den))
+            d = hypot(qx - t * dx, qy - t * dy)
+            if d < best:
+                best = d
+    return best
+
+
 def _boxes_apart(p: Sequence[Point], q: Sequence[Point]) -> bool:
     """True if the axis-aligned bounding boxes of ``p`` and ``q`` share no point."""
     pxs, pys = [x for x, _ in p], [y for _, y in p]
@@ -86,27 +117,28 @@ def _boxes_apart(p: Sequence[Point], q: Sequence[Point]) -> bool:
             or max(pys) < min(qys) or max(qys) < min(pys))
 
 
-def polygon_distance(p: Sequence[Point], q: Sequence[Point]) -> float:
+def polygon_distance(p: Sequence[Point], q: Sequence[Point],
+                     q_table: Sequence[Edge] | None = None) -> float:
     """Distance between two polygons (areas): 0 if they overlap, touch or one contains the other.
 
     Apart from those cases it is the least distance from a vertex of one to an edge of the
     other (the distances :func:`segment_distance` takes the least of, over every pair of
     edges); when the bounding boxes are apart no edge can cross or hold the other polygon,
-    so those tests are skipped.
+    so those tests are skipped. ``q_table``: ``edge_table(q)``, if the caller keeps it.
     """
-    p_edges, q_edges = edges(p), edges(q)
     if not _boxes_apart(p, q):
         if point_in_polygon(p[0][0], p[0][1], q) or point_in_polygon(q[0][0], q[0][1], p):
             return 0.0
-        if any(segments_intersect(a, b, c, d) for a, b in p_edges for c, d in q_edges):
+        q_edges = edges(q)
+        if any(segments_intersect(a, b, c, d) for a, b in edges(p) for c, d in q_edges):
             return 0.0
-    return min(min(point_segment_distance(x, y, c, d) for x, y in p for c, d in q_edges),
-               min(point_segment_distance(x, y, a, b) for x, y in q for a, b in p_edges))
+    return min(least_point_edge_distance(p, edge_table(q) if q_table is None else q_table),
+               least_point_edge_distance(q, edge_table(p)))
 
 
 def polygon_circle_distance(poly: Sequence[Point], cx: float, cy: float, radius: float) -> float:
     """Signed distance from a polygon (area) to a disc: negative when they overlap."""
-    edge = min(point_segment_distance(cx, cy, a, b) for a, b in edges(poly))
+    edge = least_point_edge_distance(((cx, cy),), edge_table(poly))
     if point_in_polygon(cx, cy, poly):
         return -edge - radius
     return edge - radius

@@ -239,7 +239,9 @@ class Obstacle:
         self._centre0 = (cx, cy)
         self._rest: tuple[Callable, dict] | None = None  # a static obstacle's state, by num
         self._turn_sign = 0.0  # +1 counter-clockwise vertices, −1 clockwise (polygons)
+        self._edge_table: list[geometry.Edge] | None = None  # the polygon's, in its own frame
         if isinstance(spec.shape, Polygon):
+            self._edge_table = geometry.edge_table(spec.shape.vertices)
             closed = geometry.edges(spec.shape.vertices)
             self._turn_sign = math.copysign(
                 1.0, sum(a[0] * b[1] - b[0] * a[1] for a, b in closed))
@@ -298,7 +300,7 @@ class Obstacle:
                 geometry.polygon_circle_distance(poly, shape.cx + ox, shape.cy + oy, shape.radius),
             )
         moved = [(px - ox, py - oy) for px, py in poly]  # footprint into the shape's own frame
-        return geometry.polygon_distance(moved, shape.vertices)
+        return geometry.polygon_distance(moved, shape.vertices, self._edge_table)
 
     def cone_distance(
         self,
