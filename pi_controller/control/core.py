@@ -22,6 +22,7 @@ from pi_controller.logs.fieldlog import FLOAT_DECIMALS
 from protocol import Motor, SensorFrame, Status
 
 _UINT32 = 2**32
+_FRAME_FIELDS = tuple(field.name for field in dataclasses.fields(SensorFrame))
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,7 +42,8 @@ class Cycle:
 
     def record(self) -> dict:
         """The field-log record of this cycle (without compute time and latency)."""
-        return {"t": self.t_s, "frame": dataclasses.asdict(self.frame),
+        frame = self.frame  # its fields are ints and None: no deep copy needed (asdict's)
+        return {"t": self.t_s, "frame": {name: getattr(frame, name) for name in _FRAME_FIELDS},
                 "pose": {"x": self.pose.x_m, "y": self.pose.y_m, "theta": self.pose.theta_rad,
                          "v": self.pose.v_mps, "compass_ok": self.pose.compass_ok},
                 **self.decision.record(), "pulses": [self.s1_us, self.s2_us]}
