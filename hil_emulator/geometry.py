@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 Point = tuple[float, float]
 
@@ -82,15 +83,29 @@ Edge = tuple[float, float, float, float, float]
 """One edge a–b as (ax, ay, dx, dy, den): start, direction b − a and its squared length."""
 
 
-def edge_table(poly: Sequence[Point]) -> list[Edge]:
-    """The polygon's edges (closing the loop) as :data:`Edge` rows, for
-    :func:`least_point_edge_distance`: made once per polygon, not per distance."""
-    rows = []
-    for a, b in edges(poly):
-        ax, ay = a
-        dx, dy = b[0] - ax, b[1] - ay
-        rows.append((ax, ay, dx, dy, dx * dx + dy * dy))
-    return rows
+@dataclass(frozen=True, slots=True)
+class Outline:
+    """A polygon with what the distance queries need of it, worked out once: its vertices,
+    edges (start, end), :data:`Edge` rows and bounding box (xmin, ymin, xmax, ymax). A static
+    obstacle keeps one for the run; the footprint makes one per pose, shared by every
+    obstacle it is measured against."""
+
+    vertices: tuple[Point, ...]
+    edges: list[tuple[Point, Point]]
+    table: list[Edge]
+    box: tuple[float, float, float, float]
+
+    @classmethod
+    def of(cls, poly: Sequence[Point]) -> Outline:
+        """The outline of ``poly`` (vertices in order, either sense)."""
+        pairs = edges(poly)
+        table = []
+        for a, b in pairs:
+            ax, ay = a
+            dx, dy = b[0] - ax, b[1] - ay
+            table.append((ax, ay, dx, dy, dx * dx + dy * dy))
+        xs, ys = [x for x, _ in poly], [y for _, y in poly]
+        return cls(tuple(poly), pairs, table, (min(xs), min(ys), max(xs), max(ys)))
 
 
 def least_point_edge_distance(points: Sequence[Point], table: Sequence[Edge]) -> float:
@@ -109,37 +124,35 @@ def least_point_edge_distance(points: Sequence[Point], table: Sequence[Edge]) ->
     return best
 
 
-def _boxes_apart(p: Sequence[Point], q: Sequence[Point]) -> bool:
-    """True if the axis-aligned bounding boxes of ``p`` and ``q`` share no point."""
-    pxs, pys = [x for x, _ in p], [y for _, y in p]
-    qxs, qys = [x for x, _ in q], [y for _, y in q]
-    return (max(pxs) < min(qxs) or max(qxs) < min(pxs)
-            or max(pys) < min(qys) or max(qys) < min(pys))
-
-
-def polygon_distance(p: Sequence[Point], q: Sequence[Point],
-                     q_table: Sequence[Edge] | None = None) -> float:
+def polygon_distance(p: Sequence[Point] | Outline, q: Sequence[Point] | Outline) -> float:
     """Distance between two polygons (areas): 0 if they overlap, touch or one contains the other.
 
     Apart from those cases it is the least distance from a vertex of one to an edge of the
     other (the distances :func:`segment_distance` takes the least of, over every pair of
     edges); when the bounding boxes are apart no edge can cross or hold the other polygon,
-    so those tests are skipped. ``q_table``: ``edge_table(q)``, if the caller keeps it.
+    so those tests are skipped. Either polygon may come as its :class:`Outline`.
     """
-    if not _boxes_apart(p, q):
-        if point_in_polygon(p[0][0], p[0][1], q) or point_in_polygon(q[0][0], q[0][1], p):
+    p = p if isinstance(p, Outline) else Outline.of(p)
+    q = q if isinstance(q, Outline) else Outline.of(q)
+    (px0, py0, px1, py1), (qx0, qy0, qx1, qy1) = p.box, q.box
+    if not (px1 < qx0 or qx1 < px0 or py1 < qy0 or qy1 < py0):  # the boxes share a point
+        pv, qv = p.vertices, q.vertices
+        if point_in_polygon(pv[0][0], pv[0][1], qv) or point_in_polygon(qv[0][0], qv[0][1], pv):
             return 0.0
-        q_edges = edges(q)
-        if any(segments_intersect(a, b, c, d) for a, b in edges(p) for c, d in q_edges):
+        q_edges = q.edges
+        if any(segments_intersect(a, b, c, d) for a, b in p.edges for c, d in q_edges):
             return 0.0
-    return min(least_point_edge_distance(p, edge_table(q) if q_table is None else q_table),
-               least_point_edge_distance(q, edge_table(p)))
+    return min(least_point_edge_distance(p.vertices, q.table),
+               least_point_edge_distance(q.vertices, p.table))
 
 
-def polygon_circle_distance(poly: Sequence[Point], cx: float, cy: float, radius: float) -> float:
-    """Signed distance from a polygon (area) to a disc: negative when they overlap."""
-    edge = least_point_edge_distance(((cx, cy),), edge_table(poly))
-    if point_in_polygon(cx, cy, poly):
+def polygon_circle_distance(poly: Sequence[Point] | Outline, cx: float, cy: float,
+                            radius: float) -> float:
+    """Signed distance from a polygon (area, or its :class:`Outline`) to a disc: negative
+    when they overlap."""
+    outline = poly if isinstance(poly, Outline) else Outline.of(poly)
+    edge = least_point_edge_distance(((cx, cy),), outline.table)
+    if point_in_polygon(cx, cy, outline.vertices):
         return -edge - radius
     return edge - radius
 

@@ -239,9 +239,9 @@ class Obstacle:
         self._centre0 = (cx, cy)
         self._rest: tuple[Callable, dict] | None = None  # a static obstacle's state, by num
         self._turn_sign = 0.0  # +1 counter-clockwise vertices, −1 clockwise (polygons)
-        self._edge_table: list[geometry.Edge] | None = None  # the polygon's, in its own frame
+        self._outline: geometry.Outline | None = None  # the polygon's, in its own frame
         if isinstance(spec.shape, Polygon):
-            self._edge_table = geometry.edge_table(spec.shape.vertices)
+            self._outline = geometry.Outline.of(spec.shape.vertices)
             closed = geometry.edges(spec.shape.vertices)
             self._turn_sign = math.copysign(
                 1.0, sum(a[0] * b[1] - b[0] * a[1] for a, b in closed))
@@ -290,8 +290,9 @@ class Obstacle:
             self._rest = (num, dict(state))
         return state
 
-    def distance_to_polygon(self, t: float, poly: list[Point]) -> float:
-        """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint) at time t."""
+    def distance_to_polygon(self, t: float, poly: list[Point] | geometry.Outline) -> float:
+        """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint, or its
+        :class:`~hil_emulator.geometry.Outline`) at time t."""
         ox, oy = self.offset(t)
         shape = self.shape
         if isinstance(shape, Circle):
@@ -299,8 +300,10 @@ class Obstacle:
                 0.0,
                 geometry.polygon_circle_distance(poly, shape.cx + ox, shape.cy + oy, shape.radius),
             )
-        moved = [(px - ox, py - oy) for px, py in poly]  # footprint into the shape's own frame
-        return geometry.polygon_distance(moved, shape.vertices, self._edge_table)
+        if ox != 0.0 or oy != 0.0:  # the footprint into the shape's own frame
+            vertices = poly.vertices if isinstance(poly, geometry.Outline) else poly
+            poly = [(px - ox, py - oy) for px, py in vertices]
+        return geometry.polygon_distance(poly, self._outline)
 
     def cone_distance(
         self,
@@ -514,7 +517,7 @@ class ClearanceMonitor:
                 d = math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius
                 if d <= self.min_clearance_m:  # the bounding circles cannot rule it out
                     if poly is None:
-                        poly = fp.polygon(x, y, theta)
+                        poly = geometry.Outline.of(fp.polygon(x, y, theta))
                     d = ob.distance_to_polygon(t, poly)
                     self._record(t, d, f"obstacles[{i}]")
                 rate = self._rate + ob.speed
@@ -530,11 +533,13 @@ class ClearanceMonitor:
         (by more than :data:`BOUND_MARGIN_M`) cannot be nearer, and is not measured.
         """
         fp = self.footprint
-        poly = fp.polygon(x, y, theta)
+        poly = None
         best = max(0.0, fp.wall_distance(self.world.bounds, x, y, theta))
         for ob in self.world.obstacles:
             cx, cy = ob.centre_at(t)
             if math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius > best + BOUND_MARGIN_M:
                 continue
+            if poly is None:
+                poly = geometry.Outline.of(fp.polygon(x, y, theta))
             best = min(best, ob.distance_to_polygon(t, poly))
         return best
