@@ -32,7 +32,7 @@ from hil_emulator.emulator import Emulator
 from hil_emulator.firmware import FRAME_PERIOD_S
 from hil_emulator.pty_port import PtyPort
 from hil_emulator.rig import Rig
-from hil_emulator.scenario import load_scenario
+from hil_emulator.scenario import Scenario, load_scenario
 from pi_controller.config import Config
 from pi_controller.control.core import ControlCore
 from pi_controller.estimation.estimator import Pose
@@ -139,9 +139,12 @@ def round_trip_us(link: Path) -> float:
     return statistics.fmean(samples)
 
 
-def controller_cycle_us() -> float:
-    """Mean wall µs of a controller cycle (decode, ControlCore, encode) on real frames."""
-    run = run_inprocess(load_scenario("lab"))
+def controller_cycle_us(scenario: str | Scenario = "lab", navigator: str = "guarded") -> float:
+    """Mean wall µs of a controller cycle (decode, ControlCore with ``navigator``, encode) on
+    the frames of an in-process run of ``scenario`` (a name or a loaded one)."""
+    if isinstance(scenario, str):
+        scenario = load_scenario(scenario)
+    run = run_inprocess(scenario, navigator=navigator)
     lines = [raw.line for raw in run.log.raws if raw.direction == "rx" and raw.line[1:2] == b"S"]
     header = run.log.header
     core = ControlCore.from_config(Config.from_dict(header["config"], "log header"),

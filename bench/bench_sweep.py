@@ -1,18 +1,23 @@
 """Benchmark of an in-process sweep: how many times faster than real time one core simulates.
 
 Each run is a whole case in one process (ugv/inprocess.py): plant, sensors, the firmware's wire
-behaviour, the protocol codec both ways and the controller (estimator, fuzzy navigator, pulse
-mapping, link session, field log in memory), lock-step in simulated time. Timed in one run:
+behaviour, the protocol codec both ways and the controller (estimator, navigator, pulse
+mapping, link session, field log in memory), lock-step in simulated time. Timed in one run,
+for the thesis' navigator ``switch`` (the one the target is judged on) and for our default
+``guarded`` beside it:
 
 1. the in-process sweep of ``--count`` seeded cases (room and open families, time limit cut to
    ``--limit`` s) on 1 worker, then the same on 2 workers (a local process pool);
-2. the reference: `ugv sim --speed max` over the pty (emulator and controller as two
-   processes) on the first of those cases.
+2. the ceiling the controller alone imposes: its mean cycle (decode, ``ControlCore``, encode;
+   bench_emulator.py's measure) on the frames of the first case; however cheap the emulated
+   vehicle, the sweep cannot pass one frame period over that cycle;
+3. the reference, once: `ugv sim --speed max` over the pty (emulator and controller as two
+   processes, its default navigator) on the first of those cases.
 
 Usage: ``.venv/bin/python bench/bench_sweep.py [--count 6] [--limit 15]``. Prints simulated
-seconds per wall second (× real time) of each, their ratio, and the 2-worker speed-up; for
-1 worker also per CPU second, the figure per core on a machine other work shares.
-Target: ≥ 300× real time per core in-process.
+seconds per wall second (× real time) of each, their ratio to the pty, the 2-worker speed-up
+and, for 1 worker, per CPU second: the figure per core on a machine other work shares.
+Target: ≥ 300× real time per core in-process with ``switch``.
 """
 
 from __future__ import annotations
@@ -24,6 +29,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench_emulator import controller_cycle_us
+
+from hil_emulator.firmware import FRAME_PERIOD_S
 from hil_emulator.scenario import load_scenario
 from hil_emulator.trace import read_trace
 from lab.sweep.cases import Case, make_case, sweep_keys, write_case
@@ -32,13 +40,16 @@ from ugv.inprocess import run_inprocess
 from ugv.sim import run_sim
 
 TARGET = 300.0
+TARGET_NAVIGATOR = "switch"
+NAVIGATORS = (TARGET_NAVIGATOR, "guarded")
 FAMILIES = ["room", "open"]
 SEED = 1
 
 
-def simulated_s(case: Case) -> float:
-    """Run ``case`` in-process; the simulated seconds it took."""
-    return run_inprocess(case.scenario()).trace.of_type("summary")[-1]["t"]
+def simulated_s(item: tuple[Case, str]) -> float:
+    """Run the case with the navigator of ``item`` in-process; the simulated seconds it took."""
+    case, navigator = item
+    return run_inprocess(case.scenario(), navigator=navigator).trace.of_type("summary")[-1]["t"]
 
 
 def cases(count: int, limit_s: float) -> list[Case]:
@@ -50,12 +61,14 @@ def cases(count: int, limit_s: float) -> list[Case]:
     return out
 
 
-def sweep_rate(items: list[Case], workers: int) -> tuple[float, float, float]:
+def sweep_rate(items: list[Case], navigator: str, workers: int) -> tuple[float, float, float]:
     """(simulated s per wall s, simulated s per CPU s of this process, simulated s) of the
-    cases on ``workers`` workers (the CPU figure means something for 1 worker only: the runs
-    are in this process; on a machine other work shares, it is the figure per core)."""
+    cases with ``navigator`` on ``workers`` workers (the CPU figure means something for 1
+    worker only: the runs are in this process; on a machine other work shares, it is the
+    figure per core)."""
     start, cpu = time.perf_counter(), time.process_time()
-    sim_s = sum(run_cases(items, simulated_s, workers=workers, progress=False))
+    sim_s = sum(run_cases([(case, navigator) for case in items], simulated_s, workers=workers,
+                          progress=False))
     return (sim_s / (time.perf_counter() - start), sim_s / (time.process_time() - cpu),
             sim_s)
 
@@ -80,17 +93,26 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     items = cases(args.count, args.limit)
     reference = pty_rate(items[0])
-    one, one_cpu, sim_s = sweep_rate(items, 1)
-    two, _, _ = sweep_rate(items, 2)
-    print(f"{len(items)} cases ({', '.join(FAMILIES)}, seed {SEED}), {sim_s:.0f} s simulated")
+    print(f"{len(items)} cases ({', '.join(FAMILIES)}, seed {SEED})")
     print(f"  pty reference (ugv sim --speed max, {items[0].name}): {reference:8.1f}x real time")
-    print(f"  in-process, 1 worker  : {one:8.1f}x real time ({one:.1f} sim-s per wall-s; "
-          f"{one_cpu:.1f} sim-s per CPU-s of the core it ran on)")
-    print(f"  in-process, 2 workers : {two:8.1f}x real time (speed-up {two / one:.2f})")
-    print(f"  ratio in-process/pty  : {one / reference:8.2f}")
-    verdict = "meets" if one_cpu >= TARGET else "MISSES"
-    print(f"  {verdict} the target of {TARGET:g}x real time per core")
-    return 0 if one_cpu >= TARGET else 1
+    per_core = {}
+    for navigator in NAVIGATORS:
+        one, one_cpu, sim_s = sweep_rate(items, navigator, 1)
+        two, _, _ = sweep_rate(items, navigator, 2)
+        cycle_us = controller_cycle_us(items[0].scenario(), navigator)
+        per_core[navigator] = one_cpu
+        print(f"  {navigator}, {sim_s:.0f} s simulated:")
+        print(f"    in-process, 1 worker  : {one:8.1f}x real time ({one_cpu:.1f} sim-s per "
+              f"CPU-s of the core it ran on)")
+        print(f"    in-process, 2 workers : {two:8.1f}x real time (speed-up {two / one:.2f})")
+        print(f"    ratio in-process/pty  : {one / reference:8.2f}")
+        print(f"    ceiling               : {FRAME_PERIOD_S * 1e6 / cycle_us:8.1f}x real time "
+              f"(controller cycle alone, {cycle_us:.0f} µs per frame); per core the sweep "
+              f"spends {FRAME_PERIOD_S * 1e6 / one_cpu:.0f} µs per frame")
+    met = per_core[TARGET_NAVIGATOR] >= TARGET
+    print(f"  {'meets' if met else 'MISSES'} the target of {TARGET:g}x real time per core "
+          f"({TARGET_NAVIGATOR}: {per_core[TARGET_NAVIGATOR]:.1f}x)")
+    return 0 if met else 1
 
 
 if __name__ == "__main__":

@@ -124,6 +124,25 @@ def least_point_edge_distance(points: Sequence[Point], table: Sequence[Edge]) ->
     return best
 
 
+def _edges_cross(p_edges: list[tuple[Point, Point]], q_edges: list[tuple[Point, Point]]) -> bool:
+    """True if an edge of one list shares a point with an edge of the other: the pairs whose
+    bounding boxes are apart (compared exactly: no arithmetic) cannot, and are not tested."""
+    for a, b in p_edges:
+        ax, ay, bx, by = a[0], a[1], b[0], b[1]
+        x0, x1 = (ax, bx) if ax <= bx else (bx, ax)
+        y0, y1 = (ay, by) if ay <= by else (by, ay)
+        for c, d in q_edges:
+            cx, dx = c[0], d[0]
+            if (cx < x0 and dx < x0) or (cx > x1 and dx > x1):
+                continue
+            cy, dy = c[1], d[1]
+            if (cy < y0 and dy < y0) or (cy > y1 and dy > y1):
+                continue
+            if segments_intersect(a, b, c, d):
+                return True
+    return False
+
+
 def polygon_distance(p: Sequence[Point] | Outline, q: Sequence[Point] | Outline) -> float:
     """Distance between two polygons (areas): 0 if they overlap, touch or one contains the other.
 
@@ -139,8 +158,7 @@ def polygon_distance(p: Sequence[Point] | Outline, q: Sequence[Point] | Outline)
         pv, qv = p.vertices, q.vertices
         if point_in_polygon(pv[0][0], pv[0][1], qv) or point_in_polygon(qv[0][0], qv[0][1], pv):
             return 0.0
-        q_edges = q.edges
-        if any(segments_intersect(a, b, c, d) for a, b in p.edges for c, d in q_edges):
+        if _edges_cross(p.edges, q.edges):
             return 0.0
     return min(least_point_edge_distance(p.vertices, q.table),
                least_point_edge_distance(q.vertices, p.table))

@@ -5,10 +5,12 @@ the body is the type letter, the sequence number and the fields, separated by co
 :func:`decode` raises only :class:`ProtocolError`, whatever bytes it is given.
 """
 
+import re
+
 from protocol.crc import crc16
 from protocol.errors import ProtocolError, Reason
-from protocol.fields import HEX_DIGITS
-from protocol.messages import SEQ, SPEC_BY_CLASS, SPEC_BY_TYPE, Message
+from protocol.fields import HEX_DIGITS, OUT_OF_RANGE
+from protocol.messages import MESSAGE_SET, SEQ, SPEC_BY_CLASS, SPEC_BY_TYPE, Message, MessageSpec
 
 MAX_LINE_BYTES = 80
 """Longest line on the wire, counting one byte for its line end (LF, CR, or CR LF)."""
@@ -16,6 +18,17 @@ MAX_LINE_BYTES = 80
 _MAX_CONTENT = MAX_LINE_BYTES - 1
 _MIN_CONTENT = len("$X*0000")
 _PRINTABLE = bytes(range(0x20, 0x7F))
+
+
+def _canonical_body(spec: MessageSpec) -> re.Pattern[str]:
+    """The bodies of ``spec`` with every field (sequence number first) spelled canonically."""
+    return re.compile(",".join([re.escape(spec.type), SEQ.pattern,
+                                *(field.pattern for field in spec.fields)]))
+
+
+_CANONICAL = {spec.type: (_canonical_body(spec), (SEQ, *spec.fields), spec.cls)
+              for spec in MESSAGE_SET}
+"""Per type letter: its canonical body pattern, the fields it captures and the class."""
 
 
 def encode(msg: Message) -> bytes:
@@ -60,7 +73,22 @@ def decode(line: bytes | str) -> Message:
     expected = crc16(body)
     if int(crc_text, 16) != expected:
         raise ProtocolError(Reason.CRC, f"line says {crc_text}, body gives {expected:04X}")
-    parts = body.decode("ascii").split(",")
+    text = body.decode("ascii")
+    canonical = _CANONICAL.get(text[:1])
+    if canonical is not None:  # the common case at once: every field canonical and in range
+        pattern, fields, cls = canonical
+        match = pattern.fullmatch(text)
+        if match is not None:
+            values = [field.value(spelt) for field, spelt in zip(fields, match.groups(),
+                                                                  strict=True)]
+            if OUT_OF_RANGE not in values:
+                return cls(*values)
+    return _decode_fields(text)
+
+
+def _decode_fields(text: str) -> Message:
+    """The message of a body (CRC checked) field by field, naming the first bad one."""
+    parts = text.split(",")
     spec = SPEC_BY_TYPE.get(parts[0])
     if spec is None:
         raise ProtocolError(Reason.UNKNOWN_TYPE, f"type {parts[0]!r}")

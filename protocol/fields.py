@@ -5,6 +5,7 @@ and the golden vectors can be byte-exact: decimal without leading zeros or '+', 
 a non-zero signed value; hex in upper case with a fixed number of digits.
 """
 
+import re
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -15,6 +16,16 @@ NONE_TEXT = "-"
 
 WORD_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-")
 HEX_DIGITS = frozenset("0123456789ABCDEF")
+
+_DECIMAL = "0|[1-9][0-9]*"
+_PATTERNS = {  # the canonical spellings of each kind (ranges are checked apart)
+    "u": _DECIMAL, "i": "0|-?[1-9][0-9]*", "o": f"-|{_DECIMAL}", "x": "[0-9A-F]{{{digits}}}",
+    "w": "[" + re.escape("".join(sorted(WORD_CHARS))) + "]{{{lo},{hi}}}",
+}
+
+
+OUT_OF_RANGE = object()
+"""What :meth:`FieldSpec.value` gives for a canonical spelling outside the field's range."""
 
 
 class Kind(StrEnum):
@@ -40,6 +51,24 @@ class FieldSpec:
     def digits(self) -> int:
         """Number of hex digits of a HEX field."""
         return len(f"{self.hi:X}")
+
+    @property
+    def pattern(self) -> str:
+        """A regular expression of the field's canonical spellings, one capturing group
+        (the range is not in it: :meth:`value` checks it)."""
+        return "(" + _PATTERNS[self.kind.value].format(digits=self.digits, lo=self.lo,
+                                                        hi=self.hi) + ")"
+
+    def value(self, text: str) -> int | str | None:
+        """The value of a canonical spelling (one :attr:`pattern` matched), or
+        :data:`OUT_OF_RANGE`: :meth:`parse` without its spelling checks."""
+        kind = self.kind
+        if kind is Kind.WORD:
+            return text
+        if kind is Kind.OPTIONAL and text == NONE_TEXT:
+            return None
+        value = int(text, 16) if kind is Kind.HEX else int(text)
+        return value if self.lo <= value <= self.hi else OUT_OF_RANGE
 
     @property
     def signature(self) -> str:
