@@ -55,6 +55,9 @@ FAILSAFE_TIMEOUT_S = 0.250
 RXERR_REPORT_PERIOD_S = 1.0
 NEWER_SEQ_SPAN = 32767
 """An M's seq is newer than the last accepted one when (seq − last) mod 65536 is 1..this."""
+_FAILSAFE, _COMPASS_FAULT, _RANGER_FAULT, _RX_ERROR, _WATCHDOG_RESET, _CALIBRATING = (
+    int(flag) for flag in (Status.FAILSAFE, Status.COMPASS_FAULT, Status.RANGER_FAULT,
+                           Status.RX_ERROR, Status.WATCHDOG_RESET, Status.CALIBRATING))
 
 
 @dataclass
@@ -235,20 +238,20 @@ class FirmwareModel:
         self._take_echoes()
         heading = self.port.heading_register()
         enc_left, enc_right = self.port.encoder_totals()
-        flags = Status(0)
+        flags = 0  # plain int bits: an IntFlag's | builds a new member each time
         if self._failsafe:
-            flags |= Status.FAILSAFE
+            flags |= _FAILSAFE
         if heading is None:
-            flags |= Status.COMPASS_FAULT
+            flags |= _COMPASS_FAULT
         if self.rangers.any_fault:
-            flags |= Status.RANGER_FAULT
+            flags |= _RANGER_FAULT
         if self._rx_bad_in_frame or self._reader.discarded_bytes != self._discarded_reported:
-            flags |= Status.RX_ERROR
+            flags |= _RX_ERROR
         self._discarded_reported = self._reader.discarded_bytes
         if self._watchdog:
-            flags |= Status.WATCHDOG_RESET
+            flags |= _WATCHDOG_RESET
         if self._calibrating:
-            flags |= Status.CALIBRATING
+            flags |= _CALIBRATING
         self._rx_bad_in_frame = 0
         self.counters.frames += 1
         self.last_frame_seq = self._seq
@@ -263,7 +266,7 @@ class FirmwareModel:
                 heading,
                 wrap_int32(enc_left - self._enc_at_boot[0]),
                 wrap_int32(enc_right - self._enc_at_boot[1]),
-                int(flags),
+                flags,
             )
         )
 

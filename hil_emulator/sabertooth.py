@@ -58,6 +58,7 @@ class Sabertooth:
     def __init__(self, params: SabertoothParams) -> None:
         self.params = params
         self._pulses = (CENTRE_US, CENTRE_US)
+        self._commands = (0.0, 0.0)  # the pulses through the deadband and the mixing
         self._last_valid_s = 0.0
         self._seen_valid = False
         self.invalid_pulses = 0
@@ -88,6 +89,10 @@ class Sabertooth:
             self._pulses = (s1_us if ok1 else self._pulses[0], s2_us if ok2 else self._pulses[1])
             self._last_valid_s = t_s
             self._seen_valid = True
+            c1, c2 = self.normalise(self._pulses[0]), self.normalise(self._pulses[1])
+            if p.mode == "mixed":
+                c1, c2 = max(-1.0, min(1.0, c1 + c2)), max(-1.0, min(1.0, c1 - c2))
+            self._commands = (c1, c2)
 
     def timeout_at_s(self) -> float | None:
         """Time (s) at which the signal-loss stop engages, or None if already stopped."""
@@ -100,10 +105,7 @@ class Sabertooth:
         deadline = self.timeout_at_s()
         if deadline is None or t_s >= deadline:
             return 0.0, 0.0
-        p = self.params
-        c1, c2 = self.normalise(self._pulses[0]), self.normalise(self._pulses[1])
-        if p.mode == "mixed":
-            c1, c2 = max(-1.0, min(1.0, c1 + c2)), max(-1.0, min(1.0, c1 - c2))
+        c1, c2 = self._commands  # worked out when the pulses came (they change only then)
         return c1 * self.supply_v, c2 * self.supply_v
 
     def side_voltages(self, t_s: float) -> tuple[float, float]:
