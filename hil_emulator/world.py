@@ -221,6 +221,7 @@ class Obstacle:
         # unfolded coordinates at the start of the current segment
         self._u0 = (-self._lo[0], -self._lo[1])
         self._t0 = 0.0
+        self._last_t, self._last_offset = math.nan, (0.0, 0.0)  # the last offset asked for
         self._rng = rng
         motion = spec.motion
         if isinstance(motion, ConstantVelocity):
@@ -260,6 +261,8 @@ class Obstacle:
         """Offset (m, world) of the shape at time ``t`` (s) from its t = 0 placement."""
         if not self.moving:
             return 0.0, 0.0
+        if t == self._last_t:  # asked again at the same time (ping, clearance, trace)
+            return self._last_offset
         while t >= self._t_end:
             dt = self._t_end - self._t0
             self._u0 = (self._u0[0] + self._vel[0] * dt, self._u0[1] + self._vel[1] * dt)
@@ -267,6 +270,7 @@ class Obstacle:
         dt = t - self._t0
         ox, _ = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
         oy, _ = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
+        self._last_t, self._last_offset = t, (ox, oy)
         return ox, oy
 
     def state(self, t: float, num: Callable[[float], float | None] = float) -> dict:
@@ -328,7 +332,7 @@ class Obstacle:
             return 0.0
         return min(
             geometry.cone_segment(qx, qy, e1x, e1y, e2x, e2y, a, b)
-            for a, b in geometry.edges(shape.vertices)
+            for a, b in self._outline.edges
         )
 
     def cone_hits(self, t: float, px: float, py: float, ux: float, uy: float, cos_half: float,
@@ -349,7 +353,7 @@ class Obstacle:
         if geometry.point_in_polygon(qx, qy, shape.vertices):
             return [ConeHit(0.0, 0.0, 0.0)]
         hits, vertices = [], set()
-        for a, b in geometry.edges(shape.vertices):
+        for a, b in self._outline.edges:
             outside = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0])
             if outside * self._turn_sign < 0.0:  # the apex on the face's outer side
                 hit = _segment_hit(qx, qy, ux, uy, edge_dirs, a, b)
