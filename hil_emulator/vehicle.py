@@ -195,6 +195,7 @@ class Vehicle:
         )
         self._diff_b = np.array([[1.0 / la, 0.0], [0.0, 1.0 / self.inertia_eff]])
         self._cache: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {}
+        self._full_step = self._discretisation(params.step_s)  # the one nearly every run uses
 
     # -- derived outputs -------------------------------------------------------------------
     @property
@@ -242,8 +243,11 @@ class Vehicle:
 
     def run(self, n: int, h: float | None = None) -> None:
         """Advance ``n`` steps of ``h`` seconds (default ``params.step_s``) at held voltages."""
-        h = self.params.step_s if h is None else h
-        (sa, sb, sc, sd, se, sf, sg, sh), (da, db, dc, dd, de, df, dg, dh) = self._discretisation(h)
+        if h is None:
+            h, found = self.params.step_s, self._full_step
+        else:
+            found = self._discretisation(h)
+        (sa, sb, sc, sd, se, sf, sg, sh), (da, db, dc, dd, de, df, dg, dh) = found
         es, ed = self.e_right + self.e_left, self.e_right - self.e_left
         # Voltage contributions are constant over the run.
         s_e1, s_e2, d_e1, d_e2 = se * es, sg * es, de * ed, dg * ed

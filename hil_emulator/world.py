@@ -426,9 +426,11 @@ class World:
         ux, uy = math.cos(heading), math.sin(heading)
         e1 = (math.cos(heading - half_angle), math.sin(heading - half_angle))
         e2 = (math.cos(heading + half_angle), math.sin(heading + half_angle))
-        best = min(
-            geometry.cone_segment(px, py, e1[0], e1[1], e2[0], e2[1], a, b) for a, b in self.walls
-        )
+        best = INF
+        for a, b in self.walls:
+            hit = geometry.cone_segment_hit(px, py, e1[0], e1[1], e2[0], e2[1], a, b)
+            if hit is not None and hit[0] < best:
+                best = hit[0]
         cos_half = math.cos(half_angle)
         for ob in self.obstacles:
             cx, cy = ob.centre_at(t)
@@ -488,11 +490,13 @@ class ClearanceMonitor:
         self._next_any = 0.0
         self._rate = speed_bound_m_s + yaw_rate_bound_rad_s * footprint.radius
 
-    def _record(self, t: float, distance: float, what: str) -> None:
+    def _record(self, t: float, distance: float, index: int | None) -> None:
+        """Book a distance (m) to obstacle ``index`` (None: the walls) at t (s)."""
         if distance < self.min_clearance_m:
             self.min_clearance_m = max(0.0, distance)
         if distance <= 0.0 and not self.collided:
             self.collided = True
+            what = "wall" if index is None else f"obstacles[{index}]"
             self.first_collision = {"t": t, "with": what}
 
     @property
@@ -513,7 +517,7 @@ class ClearanceMonitor:
                 continue
             if i == walls:
                 d = fp.wall_distance(world.bounds, x, y, theta)
-                self._record(t, d, "wall")
+                self._record(t, d, None)
                 rate = self._rate
             else:
                 ob = world.obstacles[i]
@@ -523,7 +527,7 @@ class ClearanceMonitor:
                     if poly is None:
                         poly = geometry.Outline.of(fp.polygon(x, y, theta))
                     d = ob.distance_to_polygon(t, poly)
-                    self._record(t, d, f"obstacles[{i}]")
+                    self._record(t, d, i)
                 rate = self._rate + ob.speed
             slack = max(0.0, d - self.min_clearance_m) + CLEARANCE_TOLERANCE * max(0.0, d)
             # after the first contact the minimum is 0 for good: nothing more to find out
