@@ -465,6 +465,10 @@ class World:
         return [ob.state(t, num) for ob in self.obstacles]
 
 
+def _first(pair: tuple[float, Obstacle]) -> float:
+    return pair[0]
+
+
 class ClearanceMonitor:
     """Tracks collision and the run's minimum clearance of a footprint in a world.
 
@@ -538,16 +542,24 @@ class ClearanceMonitor:
         """Exact current clearance (m, ≥ 0) at pose (x, y, θ) and time t.
 
         An obstacle whose bounding circle is farther than the least distance found so far
-        (by more than :data:`BOUND_MARGIN_M`) cannot be nearer, and is not measured.
+        (by more than :data:`BOUND_MARGIN_M`) cannot be nearer, and is not measured; they are
+        measured nearest bounding circle first, so that the least distance falls early and
+        rules the rest out (the least of the same distances: the same value).
         """
         fp = self.footprint
-        poly = None
         best = max(0.0, fp.wall_distance(self.world.bounds, x, y, theta))
+        near = []
         for ob in self.world.obstacles:
             cx, cy = ob.centre_at(t)
-            if math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius > best + BOUND_MARGIN_M:
-                continue
-            if poly is None:
-                poly = geometry.Outline.of(fp.polygon(x, y, theta))
+            bound = math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius
+            if bound <= best + BOUND_MARGIN_M:
+                near.append((bound, ob))
+        if not near:
+            return best
+        poly = geometry.Outline.of(fp.polygon(x, y, theta))
+        near.sort(key=_first)
+        for bound, ob in near:
+            if bound > best + BOUND_MARGIN_M:
+                break
             best = min(best, ob.distance_to_polygon(t, poly))
         return best
