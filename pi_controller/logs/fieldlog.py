@@ -81,12 +81,17 @@ def _plain_fast(value: Any) -> Any:
     if kind is str or kind is int or kind is bool or value is None:
         return value
     if kind is dict:
-        if not all(type(key) is str for key in value):
-            raise _UnloggableError
-        return {key: (round(item, FLOAT_DECIMALS) + 0.0 if math.isfinite(item) else None)
-                if type(item) is float else _plain_fast(item) for key, item in value.items()}
+        for key in value:
+            if type(key) is not str:
+                raise _UnloggableError
+        # floats rounded and the other exact scalars kept here, without a call each
+        return {key: item if (k := type(item)) is int or k is str or k is bool or item is None else
+                (round(item, FLOAT_DECIMALS) + 0.0 if math.isfinite(item) else None)
+                if k is float else _plain_fast(item) for key, item in value.items()}
     if kind is list or kind is tuple:
-        return [_plain_fast(item) for item in value]
+        return [item if (k := type(item)) is int or k is str or k is bool or item is None else
+                (round(item, FLOAT_DECIMALS) + 0.0 if math.isfinite(item) else None)
+                if k is float else _plain_fast(item) for item in value]
     try:
         return _plain_named(value, "", lambda item, _where: _plain_fast(item))
     except TypeError:
