@@ -105,9 +105,13 @@ class Wire:
         """Simulated time at which the next of the bytes ``stops`` (e.g. b"\\r\\n") pending on
         the wire arrives, None if none is pending."""
         for first_end, chunk in self._pending:
-            found = [i for i in (chunk.find(stop) for stop in stops) if i >= 0]
-            if found:
-                return first_end + min(found) * self.byte_time_s
+            first = -1
+            for stop in stops:
+                i = chunk.find(stop)
+                if i >= 0 and (first < 0 or i < first):
+                    first = i
+            if first >= 0:
+                return first_end + first * self.byte_time_s
         return None
 
     def next_arrival(self) -> float | None:

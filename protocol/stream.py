@@ -82,8 +82,11 @@ class StreamDecoder:
                 self._keep(data, start, len(data))
                 return out
             end = found.start()
-            self._keep(data, start, end)
-            out.append(self._end_line())
+            if not self._buffer and not self._discarding and end - start <= MAX_LINE_BYTES:
+                out.append(self._finish(bytes(data[start:end])))  # a whole line: no copying in
+            else:
+                self._keep(data, start, end)
+                out.append(self._end_line())
             self._after_cr = data[end] == _CR
             start = end + 1
 
@@ -107,6 +110,10 @@ class StreamDecoder:
             return self._count_error(b"", ProtocolError(Reason.OVERLONG, "discarded"))
         line = bytes(self._buffer)
         self._buffer.clear()
+        return self._finish(line)
+
+    def _finish(self, line: bytes) -> Received:
+        """The outcome of one whole line (not overlong), counted."""
         if not line:
             self.counters[EMPTY] += 1
             return Received(line, None, None)
