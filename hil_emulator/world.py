@@ -40,6 +40,7 @@ its own running minimum would be checked at every step.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -220,6 +221,7 @@ class Obstacle:
         # unfolded coordinates at the start of the current segment
         self._u0 = (-self._lo[0], -self._lo[1])
         self._t0 = 0.0
+        self._last_t, self._last_offset = math.nan, (0.0, 0.0)  # the last offset asked for
         self._rng = rng
         motion = spec.motion
         if isinstance(motion, ConstantVelocity):
@@ -236,8 +238,11 @@ class Obstacle:
         else:
             self.bound_radius = max(math.hypot(px - cx, py - cy) for px, py in spec.shape.vertices)
         self._centre0 = (cx, cy)
+        self._rest: tuple[Callable, dict] | None = None  # a static obstacle's state, by num
         self._turn_sign = 0.0  # +1 counter-clockwise vertices, −1 clockwise (polygons)
+        self._outline: geometry.Outline | None = None  # the polygon's, in its own frame
         if isinstance(spec.shape, Polygon):
+            self._outline = geometry.Outline.of(spec.shape.vertices)
             closed = geometry.edges(spec.shape.vertices)
             self._turn_sign = math.copysign(
                 1.0, sum(a[0] * b[1] - b[0] * a[1] for a, b in closed))
@@ -256,6 +261,8 @@ class Obstacle:
         """Offset (m, world) of the shape at time ``t`` (s) from its t = 0 placement."""
         if not self.moving:
             return 0.0, 0.0
+        if t == self._last_t:  # asked again at the same time (ping, clearance, trace)
+            return self._last_offset
         while t >= self._t_end:
             dt = self._t_end - self._t0
             self._u0 = (self._u0[0] + self._vel[0] * dt, self._u0[1] + self._vel[1] * dt)
@@ -263,23 +270,33 @@ class Obstacle:
         dt = t - self._t0
         ox, _ = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
         oy, _ = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
+        self._last_t, self._last_offset = t, (ox, oy)
         return ox, oy
 
-    def state(self, t: float) -> dict:
-        """JSON-able pose record at time ``t``: reference point and velocity (m, m/s)."""
+    def state(self, t: float, num: Callable[[float], float | None] = float) -> dict:
+        """JSON-able pose record at time ``t``: reference point and velocity (m, m/s), each
+        float passed through ``num`` (see :meth:`World.obstacle_states`). A static
+        obstacle's is the same at every time: made once per ``num``, copied after."""
+        rest = self._rest
+        if rest is not None and rest[0] is num:
+            return dict(rest[1])
         ox, oy = self.offset(t)
         dt = t - self._t0
         _, sx = _fold(self._u0[0] + self._vel[0] * dt, self._lo[0], self._span[0])
         _, sy = _fold(self._u0[1] + self._vel[1] * dt, self._lo[1], self._span[1])
-        return {
-            "x": self._centre0[0] + ox,
-            "y": self._centre0[1] + oy,
-            "vx": sx * self._vel[0],
-            "vy": sy * self._vel[1],
+        state = {
+            "x": num(self._centre0[0] + ox),
+            "y": num(self._centre0[1] + oy),
+            "vx": num(sx * self._vel[0]),
+            "vy": num(sy * self._vel[1]),
         }
+        if not self.moving:
+            self._rest = (num, dict(state))
+        return state
 
-    def distance_to_polygon(self, t: float, poly: list[Point]) -> float:
-        """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint) at time t."""
+    def distance_to_polygon(self, t: float, poly: list[Point] | geometry.Outline) -> float:
+        """Distance (m, 0 on overlap) from a world polygon (e.g. the footprint, or its
+        :class:`~hil_emulator.geometry.Outline`) at time t."""
         ox, oy = self.offset(t)
         shape = self.shape
         if isinstance(shape, Circle):
@@ -287,8 +304,10 @@ class Obstacle:
                 0.0,
                 geometry.polygon_circle_distance(poly, shape.cx + ox, shape.cy + oy, shape.radius),
             )
-        moved = [(px - ox, py - oy) for px, py in poly]  # footprint into the shape's own frame
-        return geometry.polygon_distance(moved, shape.vertices)
+        if ox != 0.0 or oy != 0.0:  # the footprint into the shape's own frame
+            vertices = poly.vertices if isinstance(poly, geometry.Outline) else poly
+            poly = [(px - ox, py - oy) for px, py in vertices]
+        return geometry.polygon_distance(poly, self._outline)
 
     def cone_distance(
         self,
@@ -313,7 +332,7 @@ class Obstacle:
             return 0.0
         return min(
             geometry.cone_segment(qx, qy, e1x, e1y, e2x, e2y, a, b)
-            for a, b in geometry.edges(shape.vertices)
+            for a, b in self._outline.edges
         )
 
     def cone_hits(self, t: float, px: float, py: float, ux: float, uy: float, cos_half: float,
@@ -334,7 +353,7 @@ class Obstacle:
         if geometry.point_in_polygon(qx, qy, shape.vertices):
             return [ConeHit(0.0, 0.0, 0.0)]
         hits, vertices = [], set()
-        for a, b in geometry.edges(shape.vertices):
+        for a, b in self._outline.edges:
             outside = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0])
             if outside * self._turn_sign < 0.0:  # the apex on the face's outer side
                 hit = _segment_hit(qx, qy, ux, uy, edge_dirs, a, b)
@@ -407,9 +426,11 @@ class World:
         ux, uy = math.cos(heading), math.sin(heading)
         e1 = (math.cos(heading - half_angle), math.sin(heading - half_angle))
         e2 = (math.cos(heading + half_angle), math.sin(heading + half_angle))
-        best = min(
-            geometry.cone_segment(px, py, e1[0], e1[1], e2[0], e2[1], a, b) for a, b in self.walls
-        )
+        best = INF
+        for a, b in self.walls:
+            hit = geometry.cone_segment_hit(px, py, e1[0], e1[1], e2[0], e2[1], a, b)
+            if hit is not None and hit[0] < best:
+                best = hit[0]
         cos_half = math.cos(half_angle)
         for ob in self.obstacles:
             cx, cy = ob.centre_at(t)
@@ -437,9 +458,15 @@ class World:
                 hits += ob.cone_hits(t, px, py, ux, uy, cos_half, edge_dirs)
         return [h for h in hits if h.distance_m <= reach_m]
 
-    def obstacle_states(self, t: float) -> list[dict]:
-        """JSON-able list of obstacle poses at time t."""
-        return [ob.state(t) for ob in self.obstacles]
+    def obstacle_states(self, t: float, num: Callable[[float], float | None] = float
+                        ) -> list[dict]:
+        """JSON-able list of obstacle poses at time t, each float passed through ``num``
+        (:func:`hil_emulator.trace.rounded`: as a trace holds them)."""
+        return [ob.state(t, num) for ob in self.obstacles]
+
+
+def _first(pair: tuple[float, Obstacle]) -> float:
+    return pair[0]
 
 
 class ClearanceMonitor:
@@ -467,11 +494,13 @@ class ClearanceMonitor:
         self._next_any = 0.0
         self._rate = speed_bound_m_s + yaw_rate_bound_rad_s * footprint.radius
 
-    def _record(self, t: float, distance: float, what: str) -> None:
+    def _record(self, t: float, distance: float, index: int | None) -> None:
+        """Book a distance (m) to obstacle ``index`` (None: the walls) at t (s)."""
         if distance < self.min_clearance_m:
             self.min_clearance_m = max(0.0, distance)
         if distance <= 0.0 and not self.collided:
             self.collided = True
+            what = "wall" if index is None else f"obstacles[{index}]"
             self.first_collision = {"t": t, "with": what}
 
     @property
@@ -492,7 +521,7 @@ class ClearanceMonitor:
                 continue
             if i == walls:
                 d = fp.wall_distance(world.bounds, x, y, theta)
-                self._record(t, d, "wall")
+                self._record(t, d, None)
                 rate = self._rate
             else:
                 ob = world.obstacles[i]
@@ -500,9 +529,9 @@ class ClearanceMonitor:
                 d = math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius
                 if d <= self.min_clearance_m:  # the bounding circles cannot rule it out
                     if poly is None:
-                        poly = fp.polygon(x, y, theta)
+                        poly = geometry.Outline.of(fp.polygon(x, y, theta))
                     d = ob.distance_to_polygon(t, poly)
-                    self._record(t, d, f"obstacles[{i}]")
+                    self._record(t, d, i)
                 rate = self._rate + ob.speed
             slack = max(0.0, d - self.min_clearance_m) + CLEARANCE_TOLERANCE * max(0.0, d)
             # after the first contact the minimum is 0 for good: nothing more to find out
@@ -513,14 +542,24 @@ class ClearanceMonitor:
         """Exact current clearance (m, ≥ 0) at pose (x, y, θ) and time t.
 
         An obstacle whose bounding circle is farther than the least distance found so far
-        (by more than :data:`BOUND_MARGIN_M`) cannot be nearer, and is not measured.
+        (by more than :data:`BOUND_MARGIN_M`) cannot be nearer, and is not measured; they are
+        measured nearest bounding circle first, so that the least distance falls early and
+        rules the rest out (the least of the same distances: the same value).
         """
         fp = self.footprint
-        poly = fp.polygon(x, y, theta)
         best = max(0.0, fp.wall_distance(self.world.bounds, x, y, theta))
+        near = []
         for ob in self.world.obstacles:
             cx, cy = ob.centre_at(t)
-            if math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius > best + BOUND_MARGIN_M:
-                continue
+            bound = math.hypot(cx - x, cy - y) - fp.radius - ob.bound_radius
+            if bound <= best + BOUND_MARGIN_M:
+                near.append((bound, ob))
+        if not near:
+            return best
+        poly = geometry.Outline.of(fp.polygon(x, y, theta))
+        near.sort(key=_first)
+        for bound, ob in near:
+            if bound > best + BOUND_MARGIN_M:
+                break
             best = min(best, ob.distance_to_polygon(t, poly))
         return best
