@@ -15,6 +15,7 @@ outside, negative inside, in the box metric of :func:`clearance`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -44,21 +45,28 @@ class RolloutParams:
 
 def wheel_profile(geometry: VehicleGeometry, start_radps: np.ndarray, command_radps: np.ndarray,
                   t_s: np.ndarray, delay_s: float) -> np.ndarray:
-    """Wheel speeds (rad/s) at times ``t_s`` (S,) after a command: shape (C, S) for C starting
-    speeds and commands (C,). Speeds hold for ``delay_s``; then, while the gap to the command
-    exceeds a τ (full acceleration for one time constant), the wheel ramps at a; from there
-    it closes the gap exponentially with time constant τ (the lag whose slope at that gap is
-    a, so the speed and its rate are continuous)."""
+    """Wheel speeds (rad/s) at times ``t_s`` (S,) after a command: shape (…, S) for starting
+    speeds and commands of any one shape (…) (they broadcast). Speeds hold for ``delay_s``;
+    then, while the gap to the command exceeds a τ (full acceleration for one time constant),
+    the wheel ramps at a; from there it closes the gap exponentially with time constant τ (the
+    lag whose slope at that gap is a, so the speed and its rate are continuous)."""
     g = geometry
     tau, accel = g.wheel_time_constant_s, g.max_wheel_accel_radps2
-    gap = (command_radps - start_radps)[:, None]
+    gap = np.subtract(command_radps, start_radps)[..., None]
     size = np.abs(gap)
     ramp_s = np.maximum(size - accel * tau, 0.0) / accel
-    t = np.maximum(t_s[None, :] - delay_s, 0.0)
-    ramped = np.minimum(t, ramp_s)
-    left = size - accel * ramped
+    t = np.maximum(t_s - delay_s, 0.0)
+    left = size - accel * np.minimum(t, ramp_s)
     left = np.where(t > ramp_s, left * np.exp(-(t - ramp_s) / tau), left)
-    return command_radps[:, None] - np.sign(gap) * left
+    return np.asarray(command_radps)[..., None] - np.sign(gap) * left
+
+
+@functools.lru_cache(maxsize=8)
+def _times(steps: int, step_s: float) -> np.ndarray:
+    """The rollout's times (s, read only): 0, h, …, steps h."""
+    t = np.arange(steps + 1) * step_s
+    t.flags.writeable = False
+    return t
 
 
 def rollout(geometry: VehicleGeometry, pose: Pose, wheels_radps: tuple[float, float],
@@ -67,21 +75,22 @@ def rollout(geometry: VehicleGeometry, pose: Pose, wheels_radps: tuple[float, fl
     commands ``commands`` (C × 2: right, left rad/s) from the current wheel speeds
     ``wheels_radps`` (right, left, rad/s)."""
     g = geometry
-    cmd = np.clip(np.asarray(commands, dtype=np.float64), -g.max_wheel_speed_radps,
-                  g.max_wheel_speed_radps)
+    top = g.max_wheel_speed_radps
+    cmd = np.minimum(np.maximum(np.asarray(commands, dtype=np.float64), -top), top)
     h = params.step_s
-    t = np.arange(params.steps + 1) * h
-    n = len(cmd)
-    wr = wheel_profile(g, np.full(n, wheels_radps[0]), cmd[:, 0], t, params.delay_s)
-    wl = wheel_profile(g, np.full(n, wheels_radps[1]), cmd[:, 1], t, params.delay_s)
+    steps = params.steps
+    # both wheels of every command at once: C × 2 × (steps + 1)
+    w = wheel_profile(g, np.array(wheels_radps, dtype=np.float64), cmd, _times(steps, h),
+                      params.delay_s)
     # step-mean speeds (trapezoid), then the pose along the midpoint heading
-    mean_r = 0.5 * (wr[:, 1:] + wr[:, :-1])
-    mean_l = 0.5 * (wl[:, 1:] + wl[:, :-1])
+    mean = 0.5 * (w[..., 1:] + w[..., :-1])
+    mean_r, mean_l = mean[:, 0], mean[:, 1]
     ds = (g.wheel_radius_m * h / 2.0) * (mean_r + mean_l)
     dth = (g.wheel_radius_m * h / (2.0 * g.half_track_m)) * (mean_r - mean_l)
-    out = np.empty((n, params.steps + 1, 3))
+    out = np.empty((len(cmd), steps + 1, 3))
     out[:, 0] = (pose.x_m, pose.y_m, pose.theta_rad)
-    th = pose.theta_rad + np.cumsum(dth, axis=1)
+    th = np.cumsum(dth, axis=1)
+    th += pose.theta_rad
     mid = th - 0.5 * dth
     out[:, 1:, 0] = pose.x_m + np.cumsum(ds * np.cos(mid), axis=1)
     out[:, 1:, 1] = pose.y_m + np.cumsum(ds * np.sin(mid), axis=1)
@@ -104,15 +113,34 @@ def clearance(geometry: VehicleGeometry, poses: np.ndarray, points: np.ndarray) 
         return np.full(shape, np.inf)
     g = geometry
     flat = poses.reshape(-1, 3)
+    n = len(flat)
     cos_t, sin_t = np.cos(flat[:, 2]), np.sin(flat[:, 2])
     x, y = flat[:, 0], flat[:, 1]
-    # body coordinates of every point at every pose as two matrix products
-    along = np.column_stack((cos_t, sin_t, -(cos_t * x + sin_t * y) - g.footprint_offset_m))
-    across = np.column_stack((-sin_t, cos_t, sin_t * x - cos_t * y))
-    homogeneous = np.vstack((points.T, np.ones(len(points))))
-    bx = np.abs(along @ homogeneous) - g.footprint_length_m / 2.0
-    by = np.abs(across @ homogeneous) - g.footprint_width_m / 2.0
-    return np.maximum(bx, by).min(axis=1).reshape(shape)
+    # body coordinates of every point at every pose as two matrix products, into one buffer
+    # (rows [0, n): along the body, rows [n, 2n): across it)
+    along = np.empty((n, 3))
+    along[:, 0] = cos_t
+    along[:, 1] = sin_t
+    along[:, 2] = -(cos_t * x + sin_t * y) - g.footprint_offset_m
+    across = np.empty((n, 3))
+    across[:, 0] = -sin_t
+    across[:, 1] = cos_t
+    across[:, 2] = sin_t * x - cos_t * y
+    # the points' homogeneous coordinates as a 3 × K matrix stored column by column (the
+    # layout the matrix products have always read, so their sums round the same way)
+    homogeneous = np.empty((len(points), 3))
+    homogeneous[:, :2] = points
+    homogeneous[:, 2] = 1.0
+    homogeneous = homogeneous.T
+    body = np.empty((2 * n, len(points)))
+    bx, by = body[:n], body[n:]
+    np.matmul(along, homogeneous, out=bx)
+    np.matmul(across, homogeneous, out=by)
+    np.abs(body, out=body)
+    bx -= g.footprint_length_m / 2.0
+    by -= g.footprint_width_m / 2.0
+    np.maximum(bx, by, out=bx)
+    return bx.min(axis=1).reshape(shape)
 
 
 def reach_m(geometry: VehicleGeometry, wheels_radps: tuple[float, float],
