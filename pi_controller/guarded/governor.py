@@ -96,6 +96,10 @@ class Governor:
         self.grid = grid
         self.params = params or GovernorParams()
         self.interventions = 0
+        g = geometry
+        self._pad_m = (abs(g.footprint_offset_m) + math.hypot(g.footprint_length_m / 2.0,
+                                                              g.footprint_width_m / 2.0)
+                       + math.sqrt(2.0) * self.params.near_m)
 
     def govern(self, pose: Pose, wr_radps: float, wl_radps: float) -> Verdict:
         """The command to send instead of the request (``wr_radps``, ``wl_radps``) at ``pose``
@@ -112,10 +116,9 @@ class Governor:
         span = max(abs(wr_radps), abs(wl_radps), p.min_window_radps)
         points = self.grid.occupied_points(pose.x_m, pose.y_m,
                                            reach_m(g, wheels, span, p.rollout) + p.margin_m)
-        request = np.array([[wr_radps, wl_radps]])
         if len(points) == 0:
             return Verdict(wr_radps, wl_radps, Action.PASS, np.inf, p.margin_m)
-        poses = rollout(g, pose, wheels, request, p.rollout)
+        poses = rollout(g, pose, wheels, np.array([[wr_radps, wl_radps]]), p.rollout)
         along = clearance(g, poses, self._near(points, poses))[0]
         required = min(p.margin_m, float(along[0])) - 1e-9
         worst = float(along[1:].min())
@@ -125,10 +128,15 @@ class Governor:
         reverse = np.maximum(-(candidates[:, 0] + candidates[:, 1]) / 2.0, 0.0)
         order = np.argsort(np.hypot(candidates[:, 0] - wr_radps, candidates[:, 1] - wl_radps)
                            + p.reverse_penalty * reverse, kind="stable")
+        ranked = candidates[order]
+        # every candidate's rollout at once (each row is its own); clearances batch by batch,
+        # each batch against the points near its own rollouts
+        ranked_poses = rollout(g, pose, wheels, ranked, p.rollout)[:, 1:]
         best, best_clear = None, -np.inf
-        for start in range(0, len(order), _BATCH):
-            batch = candidates[order[start:start + _BATCH]]
-            clear = self._worst(pose, wheels, batch, points)
+        for start in range(0, len(ranked), _BATCH):
+            batch = ranked[start:start + _BATCH]
+            batch_poses = ranked_poses[start:start + _BATCH]
+            clear = clearance(g, batch_poses, self._near(points, batch_poses)).min(axis=1)
             safe = np.nonzero(clear >= required)[0]
             if len(safe):
                 wr, wl = batch[safe[0]]
@@ -140,12 +148,6 @@ class Governor:
         wr, wl = best
         return Verdict(float(wr), float(wl), Action.NO_SAFE, best_clear, required)
 
-    def _worst(self, pose: Pose, wheels: tuple[float, float], commands: np.ndarray,
-               points: np.ndarray) -> np.ndarray:
-        """The smallest clearance (m) along each command's rollout (after the start)."""
-        poses = rollout(self.geometry, pose, wheels, commands, self.params.rollout)[:, 1:]
-        return clearance(self.geometry, poses, self._near(points, poses)).min(axis=1)
-
     def _near(self, points: np.ndarray, poses: np.ndarray) -> np.ndarray:
         """The points (K × 2, world) inside the bounding box of the rollout positions grown
         by the reach of a footprint grown by ``near_m`` (a point within ``near_m`` of the
@@ -153,24 +155,24 @@ class Governor:
         axle): only they can come within ``near_m``, so every clearance up to ``near_m``
         (the margin and all the governor compares) is exact; farther ones may read as more
         (``inf`` when no point is left)."""
-        g = self.geometry
-        pad = (abs(g.footprint_offset_m) + math.hypot(g.footprint_length_m / 2.0,
-                                                      g.footprint_width_m / 2.0)
-               + math.sqrt(2.0) * self.params.near_m)
         xy = poses[..., :2].reshape(-1, 2)
-        lo, hi = xy.min(axis=0) - pad, xy.max(axis=0) + pad
+        lo, hi = xy.min(axis=0) - self._pad_m, xy.max(axis=0) + self._pad_m
         keep = ((points[:, 0] >= lo[0]) & (points[:, 0] <= hi[0])
                 & (points[:, 1] >= lo[1]) & (points[:, 1] <= hi[1]))
         return points[keep]
 
 
 def _window(wr_radps: float, wl_radps: float, span_radps: float) -> np.ndarray:
-    """The candidate commands (N × 2, rad/s) of a request: the lattice and the scaled request."""
+    """The candidate commands (N × 2, rad/s) of a request: the scaled request, then the
+    lattice (right speed major, left speed minor)."""
     axis = np.linspace(-span_radps, span_radps, _LATTICE)
-    wr, wl = np.meshgrid(axis, axis, indexing="ij")
-    lattice = np.column_stack((wr.ravel(), wl.ravel()))
-    scaled = np.array([[s * wr_radps, s * wl_radps] for s in _SCALES])
-    return np.vstack((scaled, lattice))
+    out = np.empty((len(_SCALES) + _LATTICE * _LATTICE, 2))
+    for k, s in enumerate(_SCALES):
+        out[k] = (s * wr_radps, s * wl_radps)
+    lattice = out[len(_SCALES):].reshape(_LATTICE, _LATTICE, 2)
+    lattice[:, :, 0] = axis[:, None]
+    lattice[:, :, 1] = axis[None, :]
+    return out
 
 
 def _action(wr: float, wl: float, req_wr: float, req_wl: float) -> Action:
