@@ -94,6 +94,21 @@ class _ConeTemplate:
         return free_end, arc_start, max(arc_end, arc_start + 1)
 
 
+class _Listing:
+    """The occupied cells listed at one version of the grid over a square of half-side
+    ``half_m`` (m) around (``x_m``, ``y_m``) (world): centres (K × 2, m) and indices (K × 2),
+    and each one's offset (m, the larger of |dx| and |dy|) from the last query's point."""
+
+    __slots__ = ("cells", "half_m", "offset", "points", "query", "version", "x_m", "y_m")
+
+    def __init__(self, version: int, x_m: float, y_m: float, half_m: float,
+                 points: np.ndarray, cells: np.ndarray) -> None:
+        self.version, self.x_m, self.y_m, self.half_m = version, x_m, y_m, half_m
+        self.points, self.cells = points, cells
+        self.query: tuple[float, float] | None = None
+        self.offset = np.empty(0)
+
+
 class EvidenceGrid:
     """The rolling evidence grid of one run (see the module docstring)."""
 
@@ -104,8 +119,7 @@ class EvidenceGrid:
         self.cells = round(p.size_m / p.cell_m)
         self._evidence = np.zeros((self.cells, self.cells), dtype=np.float64)
         self._version = 0
-        self._occupied: tuple[int, float, float, float, np.ndarray] = (
-            -1, 0.0, 0.0, 0.0, np.empty((0, 2)))
+        self._occupied: _Listing | None = None
         self.x0_m = 0.0
         self.y0_m = 0.0
         self._t_s: float | None = None
@@ -271,21 +285,42 @@ class EvidenceGrid:
 
         The cells are listed once per change of the grid, over a square of half-side
         ``max(radius_m, OCCUPIED_LIST_M)`` around the first query's point; later queries
-        inside that square only filter the list.
+        inside that square only filter the list (by the offsets from the last query's point,
+        worked out once for all the queries from that point).
         """
-        version, cx, cy, listed_m, listed = self._occupied
+        return self._listing(x_m, y_m, radius_m)[0]
+
+    def occupied_cells(self, x_m: float, y_m: float, radius_m: float) -> np.ndarray:
+        """The (i, j) indices (K × 2) of the cells :meth:`occupied_points` lists, row for
+        row."""
+        return self._listing(x_m, y_m, radius_m)[1]
+
+    def _listing(self, x_m: float, y_m: float, radius_m: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The occupied cells' centres and indices of :meth:`occupied_points`."""
+        listing = self._occupied
         reach = radius_m + self.params.cell_m / 2.0
-        if (version != self._version or abs(x_m - cx) + reach > listed_m
-                or abs(y_m - cy) + reach > listed_m):
+        if (listing is None or listing.version != self._version
+                or abs(x_m - listing.x_m) + reach > listing.half_m
+                or abs(y_m - listing.y_m) + reach > listing.half_m):
             c = self.params.cell_m
-            listed_m = max(radius_m, OCCUPIED_LIST_M)
-            i0, i1, j0, j1 = self._box(x_m, y_m, listed_m)
+            half_m = max(radius_m, OCCUPIED_LIST_M)
+            i0, i1, j0, j1 = self._box(x_m, y_m, half_m)
             ii, jj = np.nonzero(self._evidence[i0:i1, j0:j1] >= self.params.occupied_evidence)
-            listed = np.column_stack((self.x0_m + (ii + i0 + 0.5) * c,
-                                      self.y0_m + (jj + j0 + 0.5) * c))
-            self._occupied = (self._version, x_m, y_m, listed_m, listed)
-        near = (np.abs(listed[:, 0] - x_m) <= reach) & (np.abs(listed[:, 1] - y_m) <= reach)
-        return listed[near]
+            cells = np.empty((len(ii), 2), dtype=np.intp)
+            cells[:, 0] = ii
+            cells[:, 1] = jj
+            cells += (i0, j0)
+            points = np.empty((len(ii), 2))
+            points[:, 0] = self.x0_m + (ii + i0 + 0.5) * c
+            points[:, 1] = self.y0_m + (jj + j0 + 0.5) * c
+            listing = self._occupied = _Listing(self._version, x_m, y_m, half_m, points, cells)
+        if listing.query != (x_m, y_m):
+            listing.query = (x_m, y_m)
+            listing.offset = np.maximum(np.abs(listing.points[:, 0] - x_m),
+                                        np.abs(listing.points[:, 1] - y_m))
+        near = listing.offset <= reach
+        return listing.points[near], listing.cells[near]
 
     def distance_along(self, x_m: float, y_m: float, angle_rad: float,
                        max_m: float) -> float:

@@ -111,18 +111,17 @@ class Steering:
     def free_runs(self, pose: Pose) -> np.ndarray:
         """Free run (m) of every sector (centres from −π in steps of 2π / sectors), taking the
         vehicle at the centre of its cell and each occupied cell at its centre."""
-        p, c, n = self.params, self.grid.params.cell_m, self._reach_cells
-        points = self.grid.occupied_points(pose.x_m, pose.y_m, p.look_m)
+        p, n = self.params, self._reach_cells
+        cells = self.grid.occupied_cells(pose.x_m, pose.y_m, p.look_m)
         free = np.full(p.sectors, p.look_m)
-        if len(points) == 0:
+        if len(cells) == 0:
             return free
-        i, j = self.grid.index(pose.x_m, pose.y_m)
-        di = np.floor((points[:, 0] - self.grid.x0_m) / c).astype(np.intp) - i
-        dj = np.floor((points[:, 1] - self.grid.y0_m) / c).astype(np.intp) - j
-        inside = (np.abs(di) <= n) & (np.abs(dj) <= n)
+        offsets = cells - self.grid.index(pose.x_m, pose.y_m)
+        inside = np.abs(offsets).max(axis=1) <= n
         if not inside.any():
             return free
-        columns = (di[inside] + n) * (2 * n + 1) + (dj[inside] + n)
+        offsets = offsets[inside]
+        columns = offsets[:, 0] * (2 * n + 1) + offsets[:, 1] + (n * (2 * n + 1) + n)
         return np.minimum(free, self._blocking[:, columns].min(axis=1))
 
     def steer(self, pose: Pose, goal: tuple[float, float]) -> Heading:
