@@ -110,8 +110,8 @@ class Guard:
         if len(points) == 0:
             return []
         d = (points[:, 0] - pose.x_m) ** 2 + (points[:, 1] - pose.y_m) ** 2
-        keep = d <= MAP_SUMMARY_RADIUS_M ** 2
-        nearest = points[keep][d[keep].argsort(kind="stable")[:MAP_SUMMARY_POINTS]]
+        keep = np.nonzero(d <= MAP_SUMMARY_RADIUS_M ** 2)[0]
+        nearest = points[keep[d[keep].argsort(kind="stable")[:MAP_SUMMARY_POINTS]]]
         return np.round(nearest, 2).tolist()
 
 
@@ -148,7 +148,7 @@ def _governed(guard: Guard, pose: Pose, mode: Mode, wr_radps: float, wl_radps: f
     return dict(wr_radps=verdict.wr_radps, wl_radps=verdict.wl_radps, mode=mode,
                 request=(wr_radps, wl_radps), action=verdict.action,
                 interventions=guard.governor.interventions, clearance_m=verdict.clearance_m,
-                map_near=tuple(tuple(p) for p in guard.summary(pose)), inner=inner, **extra)
+                map_near=tuple(map(tuple, guard.summary(pose))), inner=inner, **extra)
 
 
 class Governed:

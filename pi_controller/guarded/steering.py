@@ -90,6 +90,7 @@ class Steering:
         self._front_m = geometry.footprint_offset_m + geometry.footprint_length_m / 2.0
         self._reach_cells = math.ceil(p.look_m / grid.params.cell_m)
         self._blocking = self._blocking_table()
+        self._needs = np.array([share * p.free_need_m for share in p.need_shares])
         self._side = 0.0  # the side of the goal bearing a detour keeps to: +1 left, −1 right
 
     def _blocking_table(self) -> np.ndarray:
@@ -132,24 +133,26 @@ class Steering:
         free = self.free_runs(pose)
         off_goal = angle_apart(self._centres, goal_rad)
         off_heading = angle_apart(self._centres, pose.theta_rad)
-        for share in p.need_shares:
-            open_ = free >= min(goal_distance, share * p.free_need_m)
-            if (open_ & (off_goal <= p.ahead_rad)).any():
-                break
+        # the open sectors at each need at once; the first need with one ahead (else the last)
+        opens = free >= np.minimum(goal_distance, self._needs)[:, None]
+        ahead_open = (opens & (off_goal <= p.ahead_rad)).any(axis=1)
+        open_ = opens[int(np.argmax(ahead_open)) if ahead_open.any() else -1]
         goal_sector = int(np.argmin(off_goal))
         if open_[goal_sector]:
             self._side = 0.0
         if open_.any():
             cost = off_goal + p.turn_weight * off_heading
             best = int(np.argmin(np.where(open_, cost, np.inf)))
-            side = np.sign(wrap_angle_array(self._centres - goal_rad))
-            kept = open_ & (side == self._side) & (off_goal <= p.side_keep_rad)
-            if self._side and kept.any():
-                on_side = int(np.argmin(np.where(kept, cost, np.inf)))
-                if cost[on_side] <= cost[best] + p.side_hysteresis_rad:
-                    best = on_side
-            if best != goal_sector:
-                self._side = float(side[best])
+            if self._side or best != goal_sector:
+                side = np.sign(wrap_angle_array(self._centres - goal_rad))
+                if self._side:
+                    kept = open_ & (side == self._side) & (off_goal <= p.side_keep_rad)
+                    if kept.any():
+                        on_side = int(np.argmin(np.where(kept, cost, np.inf)))
+                        if cost[on_side] <= cost[best] + p.side_hysteresis_rad:
+                            best = on_side
+                if best != goal_sector:
+                    self._side = float(side[best])
         else:
             best = int(np.argmax(free))
         direction = goal_rad if best == goal_sector else float(self._centres[best])
