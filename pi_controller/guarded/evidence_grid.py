@@ -221,18 +221,22 @@ class EvidenceGrid:
         c, s = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
         end = max(free_end, arc_end if range_m is not None else 0)
         bx, by = cone.x[:end], cone.y[:end]
-        i = np.floor((pose.x_m + c * bx - s * by - self.x0_m) / p.cell_m).astype(np.intp)
-        j = np.floor((pose.y_m + s * bx + c * by - self.y0_m) / p.cell_m).astype(np.intp)
-        inside = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
-        grid = self._evidence
+        # world position of each sample, both axes at once (row 0: x, row 1: y), then its cell
+        xy = np.array([[pose.x_m], [pose.y_m]]) + np.array([[c], [s]]) * bx
+        xy += np.array([[-s], [c]]) * by
+        xy -= np.array([[self.x0_m], [self.y0_m]])
+        xy /= p.cell_m
+        ij = np.floor(xy).astype(np.intp)
+        inside = ((ij >= 0) & (ij < self.cells)).all(axis=0)
+        flat = ij[0] * self.cells + ij[1]
+        grid = self._evidence.reshape(-1)  # a view: the grid is always C-contiguous
         self._changed()
         if free_end and p.free_evidence:
-            fi, fj = i[:free_end][inside[:free_end]], j[:free_end][inside[:free_end]]
-            grid[fi, fj] = np.maximum(grid[fi, fj] - p.free_evidence, 0.0)
+            cells = flat[:free_end][inside[:free_end]]
+            grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
         if range_m is not None:
-            keep = inside[arc_start:arc_end]
-            hi, hj = i[arc_start:arc_end][keep], j[arc_start:arc_end][keep]
-            grid[hi, hj] = np.minimum(grid[hi, hj] + p.hit_evidence, p.max_evidence)
+            cells = flat[arc_start:arc_end][inside[arc_start:arc_end]]
+            grid[cells] = np.minimum(grid[cells] + p.hit_evidence, p.max_evidence)
 
     def clear_footprint(self, pose: Pose) -> None:
         """Empty the cells whose centres lie under the body at ``pose`` (world frame)."""
