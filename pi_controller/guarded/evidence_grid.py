@@ -310,7 +310,9 @@ class EvidenceGrid:
             c = self.params.cell_m
             half_m = max(radius_m, OCCUPIED_LIST_M)
             i0, i1, j0, j1 = self._box(x_m, y_m, half_m)
-            ii, jj = np.nonzero(self._evidence[i0:i1, j0:j1] >= self.params.occupied_evidence)
+            # row-major positions in the square, as np.nonzero lists them (but faster)
+            ii, jj = np.divmod(np.flatnonzero(self._evidence[i0:i1, j0:j1]
+                                              >= self.params.occupied_evidence), j1 - j0)
             cells = np.empty((len(ii), 2), dtype=np.intp)
             cells[:, 0] = ii
             cells[:, 1] = jj

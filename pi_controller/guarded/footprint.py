@@ -50,21 +50,27 @@ def wheel_profile(geometry: VehicleGeometry, start_radps: np.ndarray, command_ra
     then, while the gap to the command exceeds a τ (full acceleration for one time constant),
     the wheel ramps at a; from there it closes the gap exponentially with time constant τ (the
     lag whose slope at that gap is a, so the speed and its rate are continuous)."""
+    return _lagged(geometry, start_radps, command_radps, np.maximum(t_s - delay_s, 0.0))
+
+
+def _lagged(geometry: VehicleGeometry, start_radps: np.ndarray, command_radps: np.ndarray,
+            t_s: np.ndarray) -> np.ndarray:
+    """:func:`wheel_profile` at times ``t_s`` (S,) counted from the end of the delay, s."""
     g = geometry
     tau, accel = g.wheel_time_constant_s, g.max_wheel_accel_radps2
     gap = np.subtract(command_radps, start_radps)[..., None]
     size = np.abs(gap)
     ramp_s = np.maximum(size - accel * tau, 0.0) / accel
-    t = np.maximum(t_s - delay_s, 0.0)
-    left = size - accel * np.minimum(t, ramp_s)
-    left = np.where(t > ramp_s, left * np.exp(-(t - ramp_s) / tau), left)
+    left = size - accel * np.minimum(t_s, ramp_s)
+    left = np.where(t_s > ramp_s, left * np.exp((ramp_s - t_s) / tau), left)
     return np.asarray(command_radps)[..., None] - np.sign(gap) * left
 
 
 @functools.lru_cache(maxsize=8)
-def _times(steps: int, step_s: float) -> np.ndarray:
-    """The rollout's times (s, read only): 0, h, …, steps h."""
-    t = np.arange(steps + 1) * step_s
+def _times(steps: int, step_s: float, delay_s: float) -> np.ndarray:
+    """The rollout's times since the command's delay ended (s, read only; 0 before):
+    max(k h − delay, 0) for k = 0 … steps."""
+    t = np.maximum(np.arange(steps + 1) * step_s - delay_s, 0.0)
     t.flags.writeable = False
     return t
 
@@ -80,20 +86,27 @@ def rollout(geometry: VehicleGeometry, pose: Pose, wheels_radps: tuple[float, fl
     h = params.step_s
     steps = params.steps
     # both wheels of every command at once: C × 2 × (steps + 1)
-    w = wheel_profile(g, np.array(wheels_radps, dtype=np.float64), cmd, _times(steps, h),
-                      params.delay_s)
+    w = _lagged(g, np.array(wheels_radps, dtype=np.float64), cmd,
+                _times(steps, h, params.delay_s))
     # step-mean speeds (trapezoid), then the pose along the midpoint heading
-    mean = 0.5 * (w[..., 1:] + w[..., :-1])
+    mean = w[..., 1:] + w[..., :-1]
+    mean *= 0.5
     mean_r, mean_l = mean[:, 0], mean[:, 1]
     ds = (g.wheel_radius_m * h / 2.0) * (mean_r + mean_l)
     dth = (g.wheel_radius_m * h / (2.0 * g.half_track_m)) * (mean_r - mean_l)
-    out = np.empty((len(cmd), steps + 1, 3))
-    out[:, 0] = (pose.x_m, pose.y_m, pose.theta_rad)
-    th = np.cumsum(dth, axis=1)
+    th = dth.cumsum(axis=1)
     th += pose.theta_rad
     mid = th - 0.5 * dth
-    out[:, 1:, 0] = pose.x_m + np.cumsum(ds * np.cos(mid), axis=1)
-    out[:, 1:, 1] = pose.y_m + np.cumsum(ds * np.sin(mid), axis=1)
+    # the x and y steps together (C × 2 × steps), summed along the rollout
+    moves = np.empty(mean.shape)
+    np.cos(mid, out=moves[:, 0])
+    np.sin(mid, out=moves[:, 1])
+    moves *= ds[:, None]
+    xy = moves.cumsum(axis=2)
+    xy += np.array([[pose.x_m], [pose.y_m]])
+    out = np.empty((len(cmd), steps + 1, 3))
+    out[:, 0] = (pose.x_m, pose.y_m, pose.theta_rad)
+    out[:, 1:, :2] = xy.transpose(0, 2, 1)
     out[:, 1:, 2] = th
     return out
 

@@ -128,14 +128,10 @@ class Governor:
         reverse = np.maximum(-(candidates[:, 0] + candidates[:, 1]) / 2.0, 0.0)
         order = np.argsort(np.hypot(candidates[:, 0] - wr_radps, candidates[:, 1] - wl_radps)
                            + p.reverse_penalty * reverse, kind="stable")
-        ranked = candidates[order]
-        # every candidate's rollout at once (each row is its own); clearances batch by batch,
-        # each batch against the points near its own rollouts
-        ranked_poses = rollout(g, pose, wheels, ranked, p.rollout)[:, 1:]
         best, best_clear = None, -np.inf
-        for start in range(0, len(ranked), _BATCH):
-            batch = ranked[start:start + _BATCH]
-            batch_poses = ranked_poses[start:start + _BATCH]
+        for start in range(0, len(order), _BATCH):
+            batch = candidates[order[start:start + _BATCH]]
+            batch_poses = rollout(g, pose, wheels, batch, p.rollout)[:, 1:]
             clear = clearance(g, batch_poses, self._near(points, batch_poses)).min(axis=1)
             safe = np.nonzero(clear >= required)[0]
             if len(safe):
@@ -156,10 +152,8 @@ class Governor:
         (the margin and all the governor compares) is exact; farther ones may read as more
         (``inf`` when no point is left)."""
         xy = poses[..., :2].reshape(-1, 2)
-        lo, hi = xy.min(axis=0) - self._pad_m, xy.max(axis=0) + self._pad_m
-        keep = ((points[:, 0] >= lo[0]) & (points[:, 0] <= hi[0])
-                & (points[:, 1] >= lo[1]) & (points[:, 1] <= hi[1]))
-        return points[keep]
+        keep = (points >= xy.min(axis=0) - self._pad_m) & (points <= xy.max(axis=0) + self._pad_m)
+        return points[keep.all(axis=1)]
 
 
 def _window(wr_radps: float, wl_radps: float, span_radps: float) -> np.ndarray:
