@@ -317,9 +317,8 @@ class EvidenceGrid:
             cells[:, 0] = ii
             cells[:, 1] = jj
             cells += (i0, j0)
-            points = np.empty((len(ii), 2))
-            points[:, 0] = self.x0_m + (ii + i0 + 0.5) * c
-            points[:, 1] = self.y0_m + (jj + j0 + 0.5) * c
+            points = (cells + 0.5) * c
+            points += (self.x0_m, self.y0_m)
             listing = self._occupied = _Listing(self._version, x_m, y_m, half_m, points, cells)
         if listing.query != (x_m, y_m):
             listing.query = (x_m, y_m)

@@ -151,8 +151,10 @@ class Governor:
         axle): only they can come within ``near_m``, so every clearance up to ``near_m``
         (the margin and all the governor compares) is exact; farther ones may read as more
         (``inf`` when no point is left)."""
-        xy = poses[..., :2].reshape(-1, 2)
-        keep = (points >= xy.min(axis=0) - self._pad_m) & (points <= xy.max(axis=0) + self._pad_m)
+        xy = poses[..., :2]
+        axes = tuple(range(xy.ndim - 1))
+        keep = ((points >= xy.min(axis=axes) - self._pad_m)
+                & (points <= xy.max(axis=axes) + self._pad_m))
         return points[keep.all(axis=1)]
 
 
