@@ -227,7 +227,8 @@ class EvidenceGrid:
         xy -= np.array([[self.x0_m], [self.y0_m]])
         xy /= p.cell_m
         ij = np.floor(xy).astype(np.intp)
-        inside = ((ij >= 0) & (ij < self.cells)).all(axis=0)
+        inside = (ij >= 0) & (ij < self.cells)
+        inside = inside[0] & inside[1]
         flat = ij[0] * self.cells + ij[1]
         grid = self._evidence.reshape(-1)  # a view: the grid is always C-contiguous
         self._changed()

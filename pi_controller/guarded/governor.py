@@ -155,7 +155,7 @@ class Governor:
         axes = tuple(range(xy.ndim - 1))
         keep = ((points >= xy.min(axis=axes) - self._pad_m)
                 & (points <= xy.max(axis=axes) + self._pad_m))
-        return points[keep.all(axis=1)]
+        return points[keep[:, 0] & keep[:, 1]]
 
 
 def _window(wr_radps: float, wl_radps: float, span_radps: float) -> np.ndarray:

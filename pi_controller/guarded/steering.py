@@ -118,7 +118,8 @@ class Steering:
         if len(cells) == 0:
             return free
         offsets = cells - self.grid.index(pose.x_m, pose.y_m)
-        inside = np.abs(offsets).max(axis=1) <= n
+        near = np.abs(offsets) <= n
+        inside = near[:, 0] & near[:, 1]
         if not inside.any():
             return free
         offsets = offsets[inside]
