@@ -95,8 +95,10 @@ class Steering:
 
     def _blocking_table(self) -> np.ndarray:
         """Free run (m) each cell offset from the vehicle's cell leaves each sector, if
-        occupied: sectors × offsets, ``inf`` where the offset does not block the sector. The
-        offsets (di, dj) within ``look_m`` are numbered (di + n)(2n + 1) + (dj + n)."""
+        occupied: offsets × sectors (one offset's sectors side by side in memory, so a cycle
+        reads a few cache lines per occupied cell), ``inf`` where the offset does not block
+        the sector. The offsets (di, dj) within ``look_m`` are numbered
+        (di + n)(2n + 1) + (dj + n)."""
         p, g, c, n = self.params, self.geometry, self.grid.params.cell_m, self._reach_cells
         di, dj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
         dx, dy = (di * c).ravel(), (dj * c).ravel()
@@ -107,7 +109,7 @@ class Steering:
         blocked = angle_apart(self._centres[:, None], np.arctan2(dy, dx)[None, :]) <= widen
         blocked &= ((d > 0.0) & (d <= p.look_m))[None, :]
         run = np.maximum(d - self._front_m, 0.0)
-        return np.where(blocked, run[None, :], np.inf).astype(np.float32)
+        return np.ascontiguousarray(np.where(blocked, run[None, :], np.inf).T, dtype=np.float32)
 
     def free_runs(self, pose: Pose) -> np.ndarray:
         """Free run (m) of every sector (centres from −π in steps of 2π / sectors), taking the
@@ -124,7 +126,7 @@ class Steering:
             return free
         offsets = offsets[inside]
         columns = offsets[:, 0] * (2 * n + 1) + offsets[:, 1] + (n * (2 * n + 1) + n)
-        return np.minimum(free, self._blocking[:, columns].min(axis=1))
+        return np.minimum(free, self._blocking[columns].min(axis=0))
 
     def steer(self, pose: Pose, goal: tuple[float, float]) -> Heading:
         """The command (right, left rad/s) towards ``goal`` (world, m) from ``pose``."""
