@@ -118,6 +118,7 @@ class EvidenceGrid:
         p = self.params
         self.cells = round(p.size_m / p.cell_m)
         self._evidence = np.zeros((self.cells, self.cells), dtype=np.float64)
+        self._live = (0, 0, 0, 0)
         self._version = 0
         self._occupied: _Listing | None = None
         self.x0_m = 0.0
@@ -135,6 +136,24 @@ class EvidenceGrid:
 
     def _changed(self) -> None:
         self._version += 1
+
+    def _extend_live(self, i0: int, i1: int, j0: int, j1: int) -> None:
+        """Grow the live box (cells [i0, i1) × [j0, j1), outside which every cell is 0, so
+        decay only has to scale it) to hold the given one."""
+        a0, a1, b0, b1 = self._live
+        if a0 >= a1 or b0 >= b1:
+            self._live = (i0, i1, j0, j1)
+        else:
+            self._live = (min(a0, i0), max(a1, i1), min(b0, j0), max(b1, j1))
+
+    def _bound_live(self) -> None:
+        """Set the live box to the bounding box of the cells that are not 0."""
+        rows = np.flatnonzero(self._evidence.any(axis=1))
+        cols = np.flatnonzero(self._evidence.any(axis=0))
+        if len(rows) == 0:
+            self._live = (0, 0, 0, 0)
+        else:
+            self._live = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)
 
     # -- window ---------------------------------------------------------------------------
     @property
@@ -161,11 +180,15 @@ class EvidenceGrid:
         di = round((self.x0_m - old_x0) / c)
         dj = round((self.y0_m - old_y0) / c)
         self._evidence = _shifted(self._evidence, di, dj)
+        i0, i1, j0, j1 = self._live
+        n = self.cells
+        self._live = (max(0, i0 - di), min(n, i1 - di), max(0, j0 - dj), min(n, j1 - dj))
         self._changed()
 
     def reset(self) -> None:
         """Forget everything (the map no longer matches the estimate)."""
         self._evidence[:] = 0.0
+        self._live = (0, 0, 0, 0)
         self._changed()
 
     def rebase(self, old: Pose, new: Pose) -> None:
@@ -189,6 +212,7 @@ class EvidenceGrid:
         resampled = np.zeros_like(old_grid)
         resampled[inside] = old_grid[si[inside], sj[inside]]
         self._evidence = resampled
+        self._bound_live()
         self._changed()
 
     # -- updates --------------------------------------------------------------------------
@@ -211,7 +235,8 @@ class EvidenceGrid:
     def decay_to(self, t_s: float) -> None:
         """Decay all evidence from the last update's time to ``t_s``, seconds."""
         if self._t_s is not None and t_s > self._t_s:
-            self._evidence *= math.exp(-(t_s - self._t_s) / self._decay_s)
+            i0, i1, j0, j1 = self._live  # every cell outside is 0 and stays so
+            self._evidence[i0:i1, j0:j1] *= math.exp(-(t_s - self._t_s) / self._decay_s)
             self._changed()
         self._t_s = t_s if self._t_s is None else max(t_s, self._t_s)
 
@@ -236,8 +261,13 @@ class EvidenceGrid:
             cells = flat[:free_end][inside[:free_end]]
             grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
         if range_m is not None:
-            cells = flat[arc_start:arc_end][inside[arc_start:arc_end]]
+            keep = inside[arc_start:arc_end]
+            cells = flat[arc_start:arc_end][keep]
             grid[cells] = np.minimum(grid[cells] + p.hit_evidence, p.max_evidence)
+            if len(cells):
+                arc = ij[:, arc_start:arc_end][:, keep]
+                lo, hi = arc.min(axis=1), arc.max(axis=1)
+                self._extend_live(int(lo[0]), int(hi[0]) + 1, int(lo[1]), int(hi[1]) + 1)
 
     def clear_footprint(self, pose: Pose) -> None:
         """Empty the cells whose centres lie under the body at ``pose`` (world frame)."""
@@ -262,6 +292,7 @@ class EvidenceGrid:
         i, j = self.index(x_m, y_m)
         if 0 <= i < self.cells and 0 <= j < self.cells:
             self._evidence[i, j] = min(self._evidence[i, j] + evidence, self.params.max_evidence)
+            self._extend_live(i, i + 1, j, j + 1)
             self._changed()
 
     # -- queries --------------------------------------------------------------------------

@@ -57,6 +57,26 @@ def test_evidence_decays_with_the_time_constant():
     assert not grid.occupied(1.0, 1.0)
 
 
+def test_decay_scales_every_cell_after_returns_shifts_and_a_rebase():
+    """Decay scales only the box that holds evidence; after returns from a moving vehicle, a
+    window shift and a rebase it still reaches every cell holding some."""
+    rng = np.random.default_rng(3)
+    grid = EvidenceGrid(CH3_VEHICLE)
+    t = 0.0
+    for k in range(60):
+        t += 0.02
+        pose = Pose(0.05 * k, 0.02 * k, 0.03 * k)
+        grid.update(t, pose, tuple(float(r) for r in rng.uniform(0.3, 3.0, 3)))
+    grid.follow(3.0, -2.0)                       # shifts the window by whole cells
+    grid.rebase(Pose(3.0, -2.0, 0.0), Pose(3.1, -1.9, math.pi))  # turns the map about the body
+    grid.add_evidence(-0.5, -5.0, 2.0)           # a cell far from the rest
+    before = grid.evidence.copy()
+    assert np.count_nonzero(before) > 100
+    grid.decay_to(t + 1.5)
+    factor = math.exp(-1.5 / grid.params.decay_time_s)
+    assert np.array_equal(grid.evidence, before * factor)
+
+
 def test_no_echo_and_a_farther_return_clear_what_moved_away(rect):
     grid = EvidenceGrid(CH3_VEHICLE)
     pose = Pose(0.0, 0.0, 0.0)
