@@ -128,10 +128,17 @@ class Governor:
         reverse = np.maximum(-(candidates[:, 0] + candidates[:, 1]) / 2.0, 0.0)
         order = np.argsort(np.hypot(candidates[:, 0] - wr_radps, candidates[:, 1] - wl_radps)
                            + p.reverse_penalty * reverse, kind="stable")
+        ranked = candidates[order]
+        # the first batch's rollouts, then (if none of it is safe) all the others' at once:
+        # each rollout is its own row, whatever it is computed with
+        ranked_poses = rollout(g, pose, wheels, ranked[:_BATCH], p.rollout)[:, 1:]
         best, best_clear = None, -np.inf
-        for start in range(0, len(order), _BATCH):
-            batch = candidates[order[start:start + _BATCH]]
-            batch_poses = rollout(g, pose, wheels, batch, p.rollout)[:, 1:]
+        for start in range(0, len(ranked), _BATCH):
+            if start == _BATCH:
+                ranked_poses = np.concatenate(
+                    (ranked_poses, rollout(g, pose, wheels, ranked[_BATCH:], p.rollout)[:, 1:]))
+            batch = ranked[start:start + _BATCH]
+            batch_poses = ranked_poses[start:start + _BATCH]
             clear = clearance(g, batch_poses, self._near(points, batch_poses)).min(axis=1)
             safe = np.nonzero(clear >= required)[0]
             if len(safe):
