@@ -341,8 +341,12 @@ class EvidenceGrid:
                 or abs(y_m - listing.y_m) + reach > listing.half_m):
             c = self.params.cell_m
             half_m = max(radius_m, OCCUPIED_LIST_M)
+            # only the part of the square inside the live box can hold occupied cells (the
+            # threshold is positive); row-major there lists them in the square's order
             i0, i1, j0, j1 = self._box(x_m, y_m, half_m)
-            # row-major positions in the square, as np.nonzero lists them (but faster)
+            a0, a1, b0, b1 = self._live
+            i0, j0 = max(i0, a0), max(j0, b0)
+            i1, j1 = max(min(i1, a1), i0), max(min(j1, b1), j0)
             ii, jj = np.divmod(np.flatnonzero(self._evidence[i0:i1, j0:j1]
                                               >= self.params.occupied_evidence), j1 - j0)
             cells = np.empty((len(ii), 2), dtype=np.intp)
