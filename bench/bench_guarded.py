@@ -13,9 +13,15 @@ calling thread (``time.thread_time_ns``): on a shared machine the wall-clock tai
 other processes' scheduling, not this code; both are printed. Memory is bounded by
 construction (a fixed-size grid, one filter per ranger); the grid's size is printed.
 
-    .venv/bin/python bench/bench_guarded.py
+With ``--replays N`` each sequence is replayed N times, each time through a fresh guarded
+navigator (the decisions must agree exactly), and each cycle counts with the least CPU time
+of its N replays: on a machine whose other core runs long jobs a single replay's tail is
+mostly their cache traffic, and the least of a few replays measures the code.
+
+    .venv/bin/python bench/bench_guarded.py [--replays N]
 """
 
+import argparse
 import json
 import statistics
 import subprocess
@@ -78,7 +84,36 @@ def sample_cpu_wall_us(call: Callable[[], object], repeats: int) -> tuple[list[f
     return cpu, wall, results
 
 
-def main() -> int:
+def least_over_replays(config: Config, waypoints: list, inputs: list, replays: int
+                       ) -> tuple[list[float], list[float], list, GuardedNavigator]:
+    """Per-cycle CPU and wall time (µs), the least over ``replays`` replays of ``inputs``
+    through fresh guarded navigators, the decisions and the last navigator."""
+    cpu_best: list[float] = []
+    wall_best: list[float] = []
+    first: list | None = None
+    for _ in range(replays):
+        guarded = GuardedNavigator(geometry_from_config(config), waypoints)
+        feed = iter(inputs)
+        cpu, wall, decisions = sample_cpu_wall_us(
+            lambda feed=feed, g=guarded: g.step(*next(feed)), len(inputs))
+        records = [d.record() for d in decisions]
+        if first is None:
+            first, cpu_best, wall_best = records, cpu, wall
+        else:
+            if records != first:
+                raise SystemExit("bench_guarded: a replay decided differently")
+            cpu_best = [min(a, b) for a, b in zip(cpu_best, cpu, strict=True)]
+            wall_best = [min(a, b) for a, b in zip(wall_best, wall, strict=True)]
+    return cpu_best, wall_best, decisions, guarded
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--replays", type=int, default=1,
+                        help="replays per sequence; each cycle counts with its least time")
+    args = parser.parse_args(argv)
+    if args.replays < 1:
+        parser.error("--replays must be at least 1")
     ours: list[float] = []
     ours_wall: list[float] = []
     thesis: list[float] = []
@@ -89,15 +124,13 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             config, waypoints, inputs = recorded_inputs(scenario, Path(tmp))
         nav = config.navigator
-        guarded = GuardedNavigator(geometry_from_config(config), waypoints)
+        cpu, wall, decisions, guarded = least_over_replays(config, waypoints, inputs,
+                                                           args.replays)
         reference = Navigator(load_rulebase(nav.rulebase), waypoints, NavigatorParams(
             kind=nav.kind, obstacle_threshold_m=nav.obstacle_threshold_m,
             goal_tolerance_m=nav.goal_tolerance_m, time_limit_s=nav.time_limit_s,
             speed_fraction=nav.speed_fraction,
             max_wheel_speed_radps=config.vehicle.max_wheel_speed_radps))
-        feed = iter(inputs)
-        cpu, wall, decisions = sample_cpu_wall_us(
-            lambda feed=feed, g=guarded: g.step(*next(feed)), len(inputs))
         ours += cpu
         ours_wall += wall
         stepped_in += [us for us, d in zip(cpu, decisions, strict=True)
@@ -113,7 +146,8 @@ def main() -> int:
     p99 = percentile(ours, 99)
     p99_in = percentile(stepped_in, 99)
     print(f"cycles: {cycles} from `ugv sim` {', '.join(SCENARIOS)}; governor interventions "
-          f"{interventions} ({100.0 * interventions / cycles:.1f} %); grid {grid_bytes} bytes")
+          f"{interventions} ({100.0 * interventions / cycles:.1f} %); grid {grid_bytes} bytes; "
+          f"least of {args.replays} replay(s) per cycle")
     print(f"guarded navigator step, CPU:            {summary(ours)}")
     print(f"  of which the governor stepped in, CPU: {summary(stepped_in)}")
     print(f"thesis navigator step, CPU (reference): {summary(thesis)}")
