@@ -94,6 +94,21 @@ class _ConeTemplate:
         return free_end, arc_start, max(arc_end, arc_start + 1)
 
 
+class _Listing:
+    """The occupied cells listed at one version of the grid over a square of half-side
+    ``half_m`` (m) around (``x_m``, ``y_m``) (world): centres (K × 2, m) and indices (K × 2),
+    and each one's offset (m, the larger of |dx| and |dy|) from the last query's point."""
+
+    __slots__ = ("cells", "half_m", "offset", "points", "query", "version", "x_m", "y_m")
+
+    def __init__(self, version: int, x_m: float, y_m: float, half_m: float,
+                 points: np.ndarray, cells: np.ndarray) -> None:
+        self.version, self.x_m, self.y_m, self.half_m = version, x_m, y_m, half_m
+        self.points, self.cells = points, cells
+        self.query: tuple[float, float] | None = None
+        self.offset = np.empty(0)
+
+
 class EvidenceGrid:
     """The rolling evidence grid of one run (see the module docstring)."""
 
@@ -103,9 +118,9 @@ class EvidenceGrid:
         p = self.params
         self.cells = round(p.size_m / p.cell_m)
         self._evidence = np.zeros((self.cells, self.cells), dtype=np.float64)
+        self._live = (0, 0, 0, 0)
         self._version = 0
-        self._occupied: tuple[int, float, float, float, np.ndarray] = (
-            -1, 0.0, 0.0, 0.0, np.empty((0, 2)))
+        self._occupied: _Listing | None = None
         self.x0_m = 0.0
         self.y0_m = 0.0
         self._t_s: float | None = None
@@ -121,6 +136,24 @@ class EvidenceGrid:
 
     def _changed(self) -> None:
         self._version += 1
+
+    def _extend_live(self, i0: int, i1: int, j0: int, j1: int) -> None:
+        """Grow the live box (cells [i0, i1) × [j0, j1), outside which every cell is 0, so
+        decay only has to scale it) to hold the given one."""
+        a0, a1, b0, b1 = self._live
+        if a0 >= a1 or b0 >= b1:
+            self._live = (i0, i1, j0, j1)
+        else:
+            self._live = (min(a0, i0), max(a1, i1), min(b0, j0), max(b1, j1))
+
+    def _bound_live(self) -> None:
+        """Set the live box to the bounding box of the cells that are not 0."""
+        rows = np.flatnonzero(self._evidence.any(axis=1))
+        cols = np.flatnonzero(self._evidence.any(axis=0))
+        if len(rows) == 0:
+            self._live = (0, 0, 0, 0)
+        else:
+            self._live = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1)
 
     # -- window ---------------------------------------------------------------------------
     @property
@@ -147,11 +180,15 @@ class EvidenceGrid:
         di = round((self.x0_m - old_x0) / c)
         dj = round((self.y0_m - old_y0) / c)
         self._evidence = _shifted(self._evidence, di, dj)
+        i0, i1, j0, j1 = self._live
+        n = self.cells
+        self._live = (max(0, i0 - di), min(n, i1 - di), max(0, j0 - dj), min(n, j1 - dj))
         self._changed()
 
     def reset(self) -> None:
         """Forget everything (the map no longer matches the estimate)."""
         self._evidence[:] = 0.0
+        self._live = (0, 0, 0, 0)
         self._changed()
 
     def rebase(self, old: Pose, new: Pose) -> None:
@@ -175,6 +212,7 @@ class EvidenceGrid:
         resampled = np.zeros_like(old_grid)
         resampled[inside] = old_grid[si[inside], sj[inside]]
         self._evidence = resampled
+        self._bound_live()
         self._changed()
 
     # -- updates --------------------------------------------------------------------------
@@ -197,7 +235,8 @@ class EvidenceGrid:
     def decay_to(self, t_s: float) -> None:
         """Decay all evidence from the last update's time to ``t_s``, seconds."""
         if self._t_s is not None and t_s > self._t_s:
-            self._evidence *= math.exp(-(t_s - self._t_s) / self._decay_s)
+            i0, i1, j0, j1 = self._live  # every cell outside is 0 and stays so
+            self._evidence[i0:i1, j0:j1] *= math.exp(-(t_s - self._t_s) / self._decay_s)
             self._changed()
         self._t_s = t_s if self._t_s is None else max(t_s, self._t_s)
 
@@ -207,18 +246,28 @@ class EvidenceGrid:
         c, s = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
         end = max(free_end, arc_end if range_m is not None else 0)
         bx, by = cone.x[:end], cone.y[:end]
-        i = np.floor((pose.x_m + c * bx - s * by - self.x0_m) / p.cell_m).astype(np.intp)
-        j = np.floor((pose.y_m + s * bx + c * by - self.y0_m) / p.cell_m).astype(np.intp)
-        inside = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
-        grid = self._evidence
+        # world position of each sample, both axes at once (row 0: x, row 1: y), then its cell
+        xy = np.array([[pose.x_m], [pose.y_m]]) + np.array([[c], [s]]) * bx
+        xy += np.array([[-s], [c]]) * by
+        xy -= np.array([[self.x0_m], [self.y0_m]])
+        xy /= p.cell_m
+        ij = np.floor(xy).astype(np.intp)
+        inside = (ij >= 0) & (ij < self.cells)
+        inside = inside[0] & inside[1]
+        flat = ij[0] * self.cells + ij[1]
+        grid = self._evidence.reshape(-1)  # a view: the grid is always C-contiguous
         self._changed()
         if free_end and p.free_evidence:
-            fi, fj = i[:free_end][inside[:free_end]], j[:free_end][inside[:free_end]]
-            grid[fi, fj] = np.maximum(grid[fi, fj] - p.free_evidence, 0.0)
+            cells = flat[:free_end][inside[:free_end]]
+            grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
         if range_m is not None:
             keep = inside[arc_start:arc_end]
-            hi, hj = i[arc_start:arc_end][keep], j[arc_start:arc_end][keep]
-            grid[hi, hj] = np.minimum(grid[hi, hj] + p.hit_evidence, p.max_evidence)
+            cells = flat[arc_start:arc_end][keep]
+            grid[cells] = np.minimum(grid[cells] + p.hit_evidence, p.max_evidence)
+            if len(cells):
+                arc = ij[:, arc_start:arc_end][:, keep]
+                lo, hi = arc.min(axis=1), arc.max(axis=1)
+                self._extend_live(int(lo[0]), int(hi[0]) + 1, int(lo[1]), int(hi[1]) + 1)
 
     def clear_footprint(self, pose: Pose) -> None:
         """Empty the cells whose centres lie under the body at ``pose`` (world frame)."""
@@ -243,6 +292,7 @@ class EvidenceGrid:
         i, j = self.index(x_m, y_m)
         if 0 <= i < self.cells and 0 <= j < self.cells:
             self._evidence[i, j] = min(self._evidence[i, j] + evidence, self.params.max_evidence)
+            self._extend_live(i, i + 1, j, j + 1)
             self._changed()
 
     # -- queries --------------------------------------------------------------------------
@@ -271,21 +321,47 @@ class EvidenceGrid:
 
         The cells are listed once per change of the grid, over a square of half-side
         ``max(radius_m, OCCUPIED_LIST_M)`` around the first query's point; later queries
-        inside that square only filter the list.
+        inside that square only filter the list (by the offsets from the last query's point,
+        worked out once for all the queries from that point).
         """
-        version, cx, cy, listed_m, listed = self._occupied
+        return self._listing(x_m, y_m, radius_m)[0]
+
+    def occupied_cells(self, x_m: float, y_m: float, radius_m: float) -> np.ndarray:
+        """The (i, j) indices (K × 2) of the cells :meth:`occupied_points` lists, row for
+        row."""
+        return self._listing(x_m, y_m, radius_m)[1]
+
+    def _listing(self, x_m: float, y_m: float, radius_m: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The occupied cells' centres and indices of :meth:`occupied_points`."""
+        listing = self._occupied
         reach = radius_m + self.params.cell_m / 2.0
-        if (version != self._version or abs(x_m - cx) + reach > listed_m
-                or abs(y_m - cy) + reach > listed_m):
+        if (listing is None or listing.version != self._version
+                or abs(x_m - listing.x_m) + reach > listing.half_m
+                or abs(y_m - listing.y_m) + reach > listing.half_m):
             c = self.params.cell_m
-            listed_m = max(radius_m, OCCUPIED_LIST_M)
-            i0, i1, j0, j1 = self._box(x_m, y_m, listed_m)
-            ii, jj = np.nonzero(self._evidence[i0:i1, j0:j1] >= self.params.occupied_evidence)
-            listed = np.column_stack((self.x0_m + (ii + i0 + 0.5) * c,
-                                      self.y0_m + (jj + j0 + 0.5) * c))
-            self._occupied = (self._version, x_m, y_m, listed_m, listed)
-        near = (np.abs(listed[:, 0] - x_m) <= reach) & (np.abs(listed[:, 1] - y_m) <= reach)
-        return listed[near]
+            half_m = max(radius_m, OCCUPIED_LIST_M)
+            # only the part of the square inside the live box can hold occupied cells (the
+            # threshold is positive); row-major there lists them in the square's order
+            i0, i1, j0, j1 = self._box(x_m, y_m, half_m)
+            a0, a1, b0, b1 = self._live
+            i0, j0 = max(i0, a0), max(j0, b0)
+            i1, j1 = max(min(i1, a1), i0), max(min(j1, b1), j0)
+            ii, jj = np.divmod(np.flatnonzero(self._evidence[i0:i1, j0:j1]
+                                              >= self.params.occupied_evidence), j1 - j0)
+            cells = np.empty((len(ii), 2), dtype=np.intp)
+            cells[:, 0] = ii
+            cells[:, 1] = jj
+            cells += (i0, j0)
+            points = (cells + 0.5) * c
+            points += (self.x0_m, self.y0_m)
+            listing = self._occupied = _Listing(self._version, x_m, y_m, half_m, points, cells)
+        if listing.query != (x_m, y_m):
+            listing.query = (x_m, y_m)
+            listing.offset = np.maximum(np.abs(listing.points[:, 0] - x_m),
+                                        np.abs(listing.points[:, 1] - y_m))
+        near = listing.offset <= reach
+        return listing.points[near], listing.cells[near]
 
     def distance_along(self, x_m: float, y_m: float, angle_rad: float,
                        max_m: float) -> float:

@@ -90,12 +90,15 @@ class Steering:
         self._front_m = geometry.footprint_offset_m + geometry.footprint_length_m / 2.0
         self._reach_cells = math.ceil(p.look_m / grid.params.cell_m)
         self._blocking = self._blocking_table()
+        self._needs = np.array([share * p.free_need_m for share in p.need_shares])
         self._side = 0.0  # the side of the goal bearing a detour keeps to: +1 left, −1 right
 
     def _blocking_table(self) -> np.ndarray:
         """Free run (m) each cell offset from the vehicle's cell leaves each sector, if
-        occupied: sectors × offsets, ``inf`` where the offset does not block the sector. The
-        offsets (di, dj) within ``look_m`` are numbered (di + n)(2n + 1) + (dj + n)."""
+        occupied: offsets × sectors (one offset's sectors side by side in memory, so a cycle
+        reads a few cache lines per occupied cell), ``inf`` where the offset does not block
+        the sector. The offsets (di, dj) within ``look_m`` are numbered
+        (di + n)(2n + 1) + (dj + n)."""
         p, g, c, n = self.params, self.geometry, self.grid.params.cell_m, self._reach_cells
         di, dj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
         dx, dy = (di * c).ravel(), (dj * c).ravel()
@@ -106,24 +109,24 @@ class Steering:
         blocked = angle_apart(self._centres[:, None], np.arctan2(dy, dx)[None, :]) <= widen
         blocked &= ((d > 0.0) & (d <= p.look_m))[None, :]
         run = np.maximum(d - self._front_m, 0.0)
-        return np.where(blocked, run[None, :], np.inf).astype(np.float32)
+        return np.ascontiguousarray(np.where(blocked, run[None, :], np.inf).T, dtype=np.float32)
 
     def free_runs(self, pose: Pose) -> np.ndarray:
         """Free run (m) of every sector (centres from −π in steps of 2π / sectors), taking the
         vehicle at the centre of its cell and each occupied cell at its centre."""
-        p, c, n = self.params, self.grid.params.cell_m, self._reach_cells
-        points = self.grid.occupied_points(pose.x_m, pose.y_m, p.look_m)
+        p, n = self.params, self._reach_cells
+        cells = self.grid.occupied_cells(pose.x_m, pose.y_m, p.look_m)
         free = np.full(p.sectors, p.look_m)
-        if len(points) == 0:
+        if len(cells) == 0:
             return free
-        i, j = self.grid.index(pose.x_m, pose.y_m)
-        di = np.floor((points[:, 0] - self.grid.x0_m) / c).astype(np.intp) - i
-        dj = np.floor((points[:, 1] - self.grid.y0_m) / c).astype(np.intp) - j
-        inside = (np.abs(di) <= n) & (np.abs(dj) <= n)
+        offsets = cells - self.grid.index(pose.x_m, pose.y_m)
+        near = np.abs(offsets) <= n
+        inside = near[:, 0] & near[:, 1]
         if not inside.any():
             return free
-        columns = (di[inside] + n) * (2 * n + 1) + (dj[inside] + n)
-        return np.minimum(free, self._blocking[:, columns].min(axis=1))
+        offsets = offsets[inside]
+        columns = offsets[:, 0] * (2 * n + 1) + offsets[:, 1] + (n * (2 * n + 1) + n)
+        return np.minimum(free, self._blocking[columns].min(axis=0))
 
     def steer(self, pose: Pose, goal: tuple[float, float]) -> Heading:
         """The command (right, left rad/s) towards ``goal`` (world, m) from ``pose``."""
@@ -133,24 +136,26 @@ class Steering:
         free = self.free_runs(pose)
         off_goal = angle_apart(self._centres, goal_rad)
         off_heading = angle_apart(self._centres, pose.theta_rad)
-        for share in p.need_shares:
-            open_ = free >= min(goal_distance, share * p.free_need_m)
-            if (open_ & (off_goal <= p.ahead_rad)).any():
-                break
+        # the open sectors at each need at once; the first need with one ahead (else the last)
+        opens = free >= np.minimum(goal_distance, self._needs)[:, None]
+        ahead_open = (opens & (off_goal <= p.ahead_rad)).any(axis=1)
+        open_ = opens[int(np.argmax(ahead_open)) if ahead_open.any() else -1]
         goal_sector = int(np.argmin(off_goal))
         if open_[goal_sector]:
             self._side = 0.0
         if open_.any():
             cost = off_goal + p.turn_weight * off_heading
             best = int(np.argmin(np.where(open_, cost, np.inf)))
-            side = np.sign(wrap_angle_array(self._centres - goal_rad))
-            kept = open_ & (side == self._side) & (off_goal <= p.side_keep_rad)
-            if self._side and kept.any():
-                on_side = int(np.argmin(np.where(kept, cost, np.inf)))
-                if cost[on_side] <= cost[best] + p.side_hysteresis_rad:
-                    best = on_side
-            if best != goal_sector:
-                self._side = float(side[best])
+            if self._side or best != goal_sector:
+                side = np.sign(wrap_angle_array(self._centres - goal_rad))
+                if self._side:
+                    kept = open_ & (side == self._side) & (off_goal <= p.side_keep_rad)
+                    if kept.any():
+                        on_side = int(np.argmin(np.where(kept, cost, np.inf)))
+                        if cost[on_side] <= cost[best] + p.side_hysteresis_rad:
+                            best = on_side
+                if best != goal_sector:
+                    self._side = float(side[best])
         else:
             best = int(np.argmax(free))
         direction = goal_rad if best == goal_sector else float(self._centres[best])
