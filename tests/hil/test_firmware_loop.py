@@ -8,7 +8,6 @@ impersonation's. The builds come from tests/firmware's own fixtures: a missing t
 failure naming the packages, never a skip.
 """
 
-import importlib.util
 import itertools
 import json
 import statistics
@@ -20,17 +19,8 @@ from pathlib import Path
 import pytest
 import serial
 
-FIRMWARE_TESTS = Path(__file__).resolve().parents[1] / "firmware"
-sys.path.insert(0, str(FIRMWARE_TESTS))
-_spec = importlib.util.spec_from_file_location("firmware_fixtures", FIRMWARE_TESTS / "conftest.py")
-firmware_fixtures = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(firmware_fixtures)
-avr_build = firmware_fixtures.avr_build
-elves = firmware_fixtures.elves
-smoke_harness = firmware_fixtures.smoke_harness  # builds `make simavr`, fil included
-
-from hil_emulator.faults import FaultError, FaultPlan  # noqa: E402
-from hil_emulator.firmware_loop import (  # noqa: E402
+from hil_emulator.faults import FaultError, FaultPlan
+from hil_emulator.firmware_loop import (
     HARNESS,
     OUT,
     WORLD,
@@ -38,9 +28,9 @@ from hil_emulator.firmware_loop import (  # noqa: E402
     FirmwareLoopError,
     FirmwareWorld,
 )
-from hil_emulator.scenario import load_scenario  # noqa: E402
-from protocol import Event, Hello, HostHello, Motor, SensorFrame, StreamDecoder, encode  # noqa: E402
-from protocol.messages import (  # noqa: E402
+from hil_emulator.scenario import load_scenario
+from protocol import Event, Hello, HostHello, Motor, SensorFrame, StreamDecoder, encode
+from protocol.messages import (
     MESSAGE_SET_HASH,
     PROTOCOL_VERSION,
     Sender,

@@ -9,24 +9,13 @@ the path within 5 %, the firmware loop's tolerance on the thesis' scenarios
 (tests/hil/test_firmware_loop.py).
 """
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
 from lab.sweep.rows import ROW_FIELDS
 from ugv.cli import main as ugv
-
-FIRMWARE_TESTS = Path(__file__).resolve().parents[1] / "firmware"
-sys.path.insert(0, str(FIRMWARE_TESTS))
-_spec = importlib.util.spec_from_file_location("firmware_fixtures", FIRMWARE_TESTS / "conftest.py")
-firmware_fixtures = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(firmware_fixtures)
-avr_build = firmware_fixtures.avr_build
-elves = firmware_fixtures.elves
-smoke_harness = firmware_fixtures.smoke_harness  # builds `make simavr`, fil included
 
 SCENE = """\
 name = "{name}"

@@ -1,4 +1,5 @@
-"""Fixtures of the firmware tests: one build of both boards and of the simavr harness per run.
+"""Fixtures for every test folder: one build of both boards and of the simavr harness per run,
+for the firmware tests and for the HIL and sweep tests that run the real ELF in the loop.
 
 A missing tool is a failure with the command that installs it, never a skip: CI must not pass
 a firmware it did not build.
@@ -6,9 +7,12 @@ a firmware it did not build.
 
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "firmware"))
 from fw_tools import ARDUINO_CORE, BOARDS, FIRMWARE, make, require
 
 
