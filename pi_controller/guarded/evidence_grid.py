@@ -179,7 +179,7 @@ class EvidenceGrid:
         self._centre_on(x_m, y_m)
         di = round((self.x0_m - old_x0) / c)
         dj = round((self.y0_m - old_y0) / c)
-        self._evidence = _shifted(self._evidence, di, dj)
+        self._evidence = shifted(self._evidence, di, dj)
         i0, i1, j0, j1 = self._live
         n = self.cells
         self._live = (max(0, i0 - di), min(n, i1 - di), max(0, j0 - dj), min(n, j1 - dj))
@@ -386,10 +386,11 @@ class EvidenceGrid:
         return np.where(found, d[first], max_m)
 
 
-def _shifted(grid: np.ndarray, di: int, dj: int) -> np.ndarray:
-    """``grid`` moved so that new cell (i, j) is old cell (i + di, j + dj); zeros elsewhere."""
+def shifted(grid: np.ndarray, di: int, dj: int, fill: float = 0.0) -> np.ndarray:
+    """``grid`` moved so that new cell (i, j) is old cell (i + di, j + dj); ``fill``
+    elsewhere."""
     n, m = grid.shape
-    out = np.zeros_like(grid)
+    out = np.full_like(grid, fill)
     src_i = slice(max(0, di), min(n, n + di))
     dst_i = slice(max(0, -di), min(n, n - di))
     src_j = slice(max(0, dj), min(m, m + dj))

@@ -15,12 +15,14 @@ precedence each cycle:
 3. **recover** while an escape runs (:mod:`~pi_controller.guarded.escape`); one the
    governor has held stopped for ``held_restart_s`` starts afresh (back off, a new freest
    direction), since what it asks for is not safe where it is;
-4. **seek** the goal by the map's vector-field-histogram steering
-   (:mod:`~pi_controller.guarded.steering`): ``tr`` mode when heading for the goal bearing,
-   ``oa`` when detouring.
+4. **seek** the route's aim (:mod:`~pi_controller.guarded.route`: the goal, or a point on
+   the way round what the vehicle remembers when that way is much longer than the straight
+   one) by the map's vector-field-histogram steering (:mod:`~pi_controller.guarded.steering`):
+   ``tr`` mode when heading for the aim's bearing, ``oa`` when detouring.
 
 The governor (:mod:`~pi_controller.guarded.governor`) checks whatever was chosen. The stuck
-detector watches the governed commands while seeking; when it fires, an escape starts.
+detector watches the governed commands and the way made good along the route while seeking;
+when it fires, an escape starts.
 
 Why the map's steering rather than the thesis' fuzzy navigator as the base: its OA-FIS reads
 the three ranges of this frame only, so it turns back into an obstacle the moment that has
@@ -47,6 +49,7 @@ from pi_controller.guarded.geometry import VehicleGeometry
 from pi_controller.guarded.governor import Action, Governor, GovernorParams, Verdict
 from pi_controller.guarded.movers import MoverParams, MoverWatch, Threat
 from pi_controller.guarded.pings import PingFilter
+from pi_controller.guarded.route import Route, RouteParams
 from pi_controller.guarded.steering import Steering, SteeringParams
 from pi_controller.guarded.stuck import StuckDetector, StuckParams, StuckReason
 from pi_controller.guarded.trail import Trail
@@ -179,6 +182,7 @@ class GuardedParams:
     held_restart_s: float = 1.0
     guard: GuardParams = field(default_factory=GuardParams)
     steering: SteeringParams = field(default_factory=SteeringParams)
+    route: RouteParams = field(default_factory=RouteParams)
     movers: MoverParams = field(default_factory=MoverParams)
     stuck: StuckParams = field(default_factory=StuckParams)
     escape: EscapeParams = field(default_factory=EscapeParams)
@@ -194,6 +198,7 @@ class GuardedDecision(GovernedDecision):
     stuck: StuckReason | None = None           # set on the cycle the detector fired
     threat: Threat | None = None
     recoveries: int = 0                        # recoveries started so far in the run
+    aim: tuple[float, float] | None = None     # the route's aim while seeking (world, m)
 
     def record(self) -> dict[str, Any]:
         """The field-log record: mode, wheels, the guard's part and the navigator's state."""
@@ -202,6 +207,7 @@ class GuardedDecision(GovernedDecision):
         out.update({
             "waypoint": self.waypoint, "goal_distance": self.goal_distance_m,
             "recovery": self.recovery, "recoveries": self.recoveries,
+            "aim": None if self.aim is None else [round(a, 2) for a in self.aim],
             "stuck": self.stuck.value if self.stuck else None,
             "threat": None if threat is None else {
                 "ranger": threat.ranger, "range": threat.range_m,
@@ -225,6 +231,7 @@ class GuardedNavigator:
         p = self.params
         self.guard = Guard(geometry, p.guard)
         self.steering = Steering(geometry, self.guard.grid, p.steering)
+        self.route = Route(geometry, self.guard.grid, p.route)
         self.movers = MoverWatch(geometry, p.movers)
         self.stuck = StuckDetector(p.stuck)
         self.trail = Trail()
@@ -236,6 +243,9 @@ class GuardedNavigator:
         self._yield_until_s = -math.inf
         self._yield_back = False
         self._held_since_s = -math.inf
+        self._last_xy: tuple[float, float] | None = None
+        self._to_go_m = 0.0   # the way still to go, as the route made good so far (m)
+        self._aim: tuple[float, float] | None = None
 
     def step(self, t_s: float, pose: Pose, ranges: Ranges) -> GuardedDecision:
         """The governed command for the frame at ``t_s`` (s)."""
@@ -247,14 +257,17 @@ class GuardedNavigator:
         readings = self.guard.observe(t_s, pose, ranges)
         if self.guard.rebases != rebases:
             self.trail.clear()
+            self.route.reset()
         self.trail.add(pose)
         threat = self.movers.update(t_s, pose, readings)
         goal, distance = self._goal(t_s, pose)
+        self.route.update(t_s, pose, goal, readings)
         if self._done is None and distance < p.goal_tolerance_m:
             self._done = Mode.GOAL
         elif self._done is None and t_s - self._start_s > p.time_limit_s:
             self._done = Mode.GAVE_UP
         fired: StuckReason | None = None
+        self._aim = None
         if threat is not None:
             self._yield_until_s = t_s + p.yield_hold_s
             self._yield_back = threat.ranger == "front"
@@ -280,14 +293,18 @@ class GuardedNavigator:
                 self._held_since_s = t_s
         else:
             self._held_since_s = t_s
+        if self._last_xy is not None:
+            self._to_go_m -= self.route.gain(self._last_xy, (pose.x_m, pose.y_m))
+        self._last_xy = (pose.x_m, pose.y_m)
         if mode in (Mode.TARGET, Mode.AVOID):
-            fired = self.stuck.update(t_s, distance, fields["wr_radps"], fields["wl_radps"])
+            fired = self.stuck.update(t_s, self._to_go_m, fields["wr_radps"],
+                                      fields["wl_radps"])
             if fired is not None:
                 self.escape.start(t_s, pose, distance)
                 self.recoveries += 1
         return GuardedDecision(**fields, waypoint=self.index, goal_distance_m=distance,
                                recovery=self.escape.phase.value, stuck=fired, threat=threat,
-                               recoveries=self.recoveries)
+                               recoveries=self.recoveries, aim=self._aim)
 
     def _goal(self, t_s: float, pose: Pose) -> tuple[tuple[float, float], float]:
         """The waypoint being driven to (advancing past reached ones) and its distance, m."""
@@ -301,6 +318,7 @@ class GuardedNavigator:
             self.stuck.restart(t_s)
 
     def _seek(self, pose: Pose, goal: tuple[float, float]) -> tuple[Mode, tuple[float, float]]:
-        heading = self.steering.steer(pose, goal)
+        self._aim = self.route.aim(pose)
+        heading = self.steering.steer(pose, goal, self._aim)
         mode = Mode.AVOID if heading.detour else Mode.TARGET
         return mode, (heading.wr_radps, heading.wl_radps)

@@ -69,7 +69,7 @@ class Heading:
     """The steering's choice for one cycle."""
 
     direction_rad: float   # world direction chosen, rad
-    goal_rad: float        # world bearing of the goal, rad
+    goal_rad: float        # world bearing of the aim (the goal, or the route's way point), rad
     free_m: float          # free run along the chosen direction, m
     detour: bool           # the direction is not the goal bearing's sector
     wr_radps: float
@@ -128,16 +128,21 @@ class Steering:
         columns = offsets[:, 0] * (2 * n + 1) + offsets[:, 1] + (n * (2 * n + 1) + n)
         return np.minimum(free, self._blocking[columns].min(axis=0))
 
-    def steer(self, pose: Pose, goal: tuple[float, float]) -> Heading:
-        """The command (right, left rad/s) towards ``goal`` (world, m) from ``pose``."""
+    def steer(self, pose: Pose, goal: tuple[float, float],
+              aim: tuple[float, float] | None = None) -> Heading:
+        """The command (right, left rad/s) from ``pose`` towards ``aim`` (world, m; the
+        route's way point, :mod:`~pi_controller.guarded.route`), slowing down for ``goal``
+        (world, m); ``aim`` defaults to the goal."""
         p, g = self.params, self.geometry
+        aim = goal if aim is None else aim
         goal_distance = math.hypot(goal[0] - pose.x_m, goal[1] - pose.y_m)
-        goal_rad = math.atan2(goal[1] - pose.y_m, goal[0] - pose.x_m)
+        aim_distance = math.hypot(aim[0] - pose.x_m, aim[1] - pose.y_m)
+        goal_rad = math.atan2(aim[1] - pose.y_m, aim[0] - pose.x_m)
         free = self.free_runs(pose)
         off_goal = angle_apart(self._centres, goal_rad)
         off_heading = angle_apart(self._centres, pose.theta_rad)
         # the open sectors at each need at once; the first need with one ahead (else the last)
-        opens = free >= np.minimum(goal_distance, self._needs)[:, None]
+        opens = free >= np.minimum(aim_distance, self._needs)[:, None]
         ahead_open = (opens & (off_goal <= p.ahead_rad)).any(axis=1)
         open_ = opens[int(np.argmax(ahead_open)) if ahead_open.any() else -1]
         goal_sector = int(np.argmin(off_goal))

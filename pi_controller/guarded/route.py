@@ -1,0 +1,394 @@
+"""A route to the goal over what the vehicle remembers: a cost-to-go field, kept by value
+iteration, and the aim point it gives the steering.
+
+The steering (:mod:`~pi_controller.guarded.steering`) looks 1.5 m around the body and heads
+for the goal bearing; alone it walks into a U open towards it, or into a pocket of clutter, and
+circles there. The route looks over the whole remembered neighbourhood and says which way
+round.
+
+- **Memory.** A window of ``size_m`` × ``size_m`` in cells ``cell_m`` wide, aligned to
+  multiples of ``cell_m`` in the odometry (world) frame and kept centred on the vehicle (it
+  shifts by whole cells once the vehicle is ``recentre_m`` from its centre). A cell is
+  *remembered* for ``memory_s`` after the evidence grid last held a cell with at least
+  ``remember_evidence`` in it (the grid's own threshold for occupied by default),
+  longer than the grid's own decay, so the walls of a trap still count after the vehicle has
+  turned its back on them; a remembered cell the body passes over is forgotten (nothing solid
+  is where the vehicle is), and so is one a cone sees through (nearer than its return, or
+  than ``clear_no_echo_m`` when it hears nothing): what moved away is forgotten as soon as a
+  cone looks at where it was.
+- **Cost.** Crossing a cell costs its width times ``1 + near_cost · (1 − d / near_m)`` within
+  ``near_m`` of a remembered cell (d the distance between centres), and ``blocked_cost`` times
+  its width within ``block_m`` (the body's half-width: its axle there would put it on the
+  cell). Every cost is finite: a gap the map's 15° arcs have smeared shut is still a way, only
+  a dear one; the governor and the steering decide whether the body fits. What the vehicle has
+  never seen is free (the free-space assumption of incremental planners).
+- **Cost to go.** ``V`` (m of weighted way) obeys V(cell) = min over its 8 neighbours of
+  V(neighbour) + step · cost(cell), V(goal cell) = 0, and outside the window the straight-line
+  distance to the goal. ``sweeps_per_cycle`` Jacobi sweeps of that equation run each cycle,
+  from the last cycle's field: the field follows the map with a lag of about one cell per
+  sweep, it rises where a new wall cuts a way as surely as it falls where one opens (each sweep
+  recomputes every cell from its neighbours alone), and a cycle costs the same whatever the
+  map.
+- **Aim.** The goal itself, unless the vehicle is on a detour: one starts when the field prices
+  the way from the vehicle dearer than ``detour_share`` times the straight distance plus
+  ``detour_extra_m`` (a trap, a wall across, a pocket of clutter: a box or two in the way
+  stay the steering's to pass, as without a route) and ends when the price is back within
+  ``leave_share`` times it plus ``leave_extra_m``. On a detour, from the vehicle's cell,
+  steepest descent of V for up to ``aim_m``; the aim is the farthest of the descent's end
+  (the goal if it reaches it), middle and first cell that the straight segment from the
+  vehicle reaches without crossing a cell within ``block_m`` of a remembered one.
+
+All positions are world frame, metres; times seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pi_controller.estimation.estimator import Pose
+from pi_controller.guarded.evidence_grid import EvidenceGrid, shifted
+from pi_controller.guarded.geometry import VehicleGeometry
+
+_DIAGONAL = math.sqrt(2.0)
+_STEPS = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
+          (1, 1, _DIAGONAL), (1, -1, _DIAGONAL), (-1, 1, _DIAGONAL), (-1, -1, _DIAGONAL))
+"""The 8 neighbours (di, dj) of a cell and the step to each, in cells."""
+
+
+@dataclass(frozen=True, slots=True)
+class RouteParams:
+    """Settings of the route (units in the names; costs are dimensionless factors)."""
+
+    size_m: float = 8.0
+    cell_m: float = 0.1
+    recentre_m: float = 1.0
+    memory_s: float = 30.0
+    remember_evidence: float = 0.5
+    clear_no_echo_m: float = 0.0
+    near_m: float = 0.35
+    near_cost: float = 3.0
+    blocked_cost: float = 25.0
+    sweeps_per_cycle: int = 2
+    aim_m: float = 1.0
+    detour_share: float = 1.3
+    detour_extra_m: float = 0.5
+    leave_share: float = 1.1
+    leave_extra_m: float = 0.2
+    cost_period_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.cell_m <= self.size_m / 8.0:
+            raise ValueError(f"route: cell_m must be in (0, size_m / 8], got {self.cell_m}")
+        if self.sweeps_per_cycle < 1 or self.memory_s <= 0.0 or self.aim_m <= 0.0:
+            raise ValueError("route: sweeps_per_cycle ≥ 1, memory_s > 0 and aim_m > 0")
+
+
+class Route:
+    """The remembered map, cost-to-go field and aim of one run (see the module docstring)."""
+
+    def __init__(self, geometry: VehicleGeometry, grid: EvidenceGrid,
+                 params: RouteParams | None = None) -> None:
+        self.geometry = geometry
+        self.grid = grid
+        self.params = params or RouteParams()
+        p = self.params
+        self.cells = round(p.size_m / p.cell_m)
+        self.block_m = geometry.footprint_width_m / 2.0
+        self._reach, self._rings = _rings(max(p.near_m, self.block_m), p.cell_m)
+        n = self.cells
+        self._seen_s = np.full((n, n), -math.inf)
+        self._value = np.zeros((n + 2, n + 2))   # a ring of cells outside the window
+        self._step_cost = np.full((n, n), p.cell_m)
+        self._diagonal_cost = _DIAGONAL * self._step_cost
+        self._side_buf = np.empty((n, n))
+        self._diagonal_buf = np.empty((n, n))
+        self._blocked = np.zeros((n, n), dtype=bool)
+        self._cost_s = -math.inf
+        self._recost_due = False
+        self._goal: tuple[float, float] | None = None
+        self.x0_m = 0.0
+        self.y0_m = 0.0
+        self._placed = False
+        self.detour = False
+        """True while the way the field prices is much longer than the straight one."""
+
+    # -- window -------------------------------------------------------------------------
+    def _corner_for(self, x_m: float, y_m: float) -> tuple[float, float]:
+        c = self.params.cell_m
+        half = self.cells // 2
+        return (math.floor(x_m / c) - half) * c, (math.floor(y_m / c) - half) * c
+
+    def _follow(self, x_m: float, y_m: float) -> None:
+        """Centre the window on the vehicle when it has left the middle ``recentre_m``."""
+        c, half = self.params.cell_m, self.cells * self.params.cell_m / 2.0
+        if self._placed and (abs(x_m - self.x0_m - half) <= self.params.recentre_m
+                             and abs(y_m - self.y0_m - half) <= self.params.recentre_m):
+            return
+        x0, y0 = self._corner_for(x_m, y_m)
+        if self._placed:
+            di, dj = round((x0 - self.x0_m) / c), round((y0 - self.y0_m) / c)
+            self._seen_s = shifted(self._seen_s, di, dj, -math.inf)
+            inner = shifted(self._value[1:-1, 1:-1], di, dj, math.nan)
+        else:
+            inner = np.full((self.cells, self.cells), math.nan)
+        self.x0_m, self.y0_m, self._placed = x0, y0, True
+        self._reset_value(inner)
+        self._cost_s = -math.inf
+
+    def _centres(self, lo: int, hi: int, origin_m: float) -> np.ndarray:
+        return origin_m + (np.arange(lo, hi) + 0.5) * self.params.cell_m
+
+    def _reset_value(self, inner: np.ndarray) -> None:
+        """The field with the ring outside the window at the straight-line distance to the
+        goal, and the cells of ``inner`` that are NaN (new to the window) at it too."""
+        goal = self._goal or (0.0, 0.0)
+        x = self._centres(-1, self.cells + 1, self.x0_m)
+        y = self._centres(-1, self.cells + 1, self.y0_m)
+        straight = np.hypot(x[:, None] - goal[0], y[None, :] - goal[1])
+        inside = straight[1:-1, 1:-1]
+        straight[1:-1, 1:-1] = np.where(np.isnan(inner), inside, inner)
+        self._value = straight
+
+    def index(self, x_m: float, y_m: float) -> tuple[int, int]:
+        """The (i, j) cell of world point (``x_m``, ``y_m``) (may lie outside the window)."""
+        c = self.params.cell_m
+        return math.floor((x_m - self.x0_m) / c), math.floor((y_m - self.y0_m) / c)
+
+    def _inside(self, i: int, j: int) -> bool:
+        return 0 <= i < self.cells and 0 <= j < self.cells
+
+    def reset(self) -> None:
+        """Forget everything remembered (the estimate jumped: the map no longer matches)."""
+        self._seen_s[:] = -math.inf
+        self.detour = False
+        if self._placed:
+            self._reset_value(np.full((self.cells, self.cells), math.nan))
+        self._cost_s = -math.inf
+
+    # -- each cycle ---------------------------------------------------------------------
+    def update(self, t_s: float, pose: Pose, goal: tuple[float, float],
+               readings: tuple[float | None, ...] = ()) -> None:
+        """Take the map at ``t_s`` (s) with the vehicle at ``pose`` and the goal at ``goal``
+        (world, m) and this frame's readings (m, mount order, ``None`` = no echo): forget
+        what the cones see gone, remember, recost (every ``cost_period_s``), sweep."""
+        p = self.params
+        if readings:
+            self._see_through(t_s, pose, readings)
+        if goal != self._goal:
+            self._goal = goal
+            if self._placed:
+                self._reset_value(np.full((self.cells, self.cells), math.nan))
+        self._follow(pose.x_m, pose.y_m)
+        if t_s - self._cost_s >= p.cost_period_s:   # the two halves in different cycles
+            self._remember(t_s, pose)
+            self._cost_s = t_s
+            self._recost_due = True
+        elif self._recost_due:
+            self._recost(t_s)
+            self._recost_due = False
+        for _ in range(p.sweeps_per_cycle):
+            self._sweep()
+        self._track_detour(pose)
+
+    def _remember(self, t_s: float, pose: Pose) -> None:
+        """Stamp the cells holding occupied grid cells with ``t_s``; forget those whose
+        centres lie within the body's half-width of the axle (the body is there)."""
+        grid, c = self.grid, self.params.cell_m
+        gi, gj = np.nonzero(grid.evidence >= self.params.remember_evidence)
+        if len(gi):
+            g = grid.params.cell_m
+            i = np.floor((grid.x0_m + (gi + 0.5) * g - self.x0_m) / c).astype(np.intp)
+            j = np.floor((grid.y0_m + (gj + 0.5) * g - self.y0_m) / c).astype(np.intp)
+            keep = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
+            self._seen_s[i[keep], j[keep]] = t_s
+        body = self.geometry.footprint_width_m / 2.0
+        ci, cj = self.index(pose.x_m, pose.y_m)
+        reach = math.ceil(body / self.params.cell_m)
+        i0, i1 = max(0, ci - reach), min(self.cells, ci + reach + 1)
+        j0, j1 = max(0, cj - reach), min(self.cells, cj + reach + 1)
+        if i0 < i1 and j0 < j1:
+            dx = self._centres(i0, i1, self.x0_m) - pose.x_m
+            dy = self._centres(j0, j1, self.y0_m) - pose.y_m
+            under = np.hypot(dx[:, None], dy[None, :]) <= body
+            self._seen_s[i0:i1, j0:j1][under] = -math.inf
+
+    def _see_through(self, t_s: float, pose: Pose, readings: tuple[float | None, ...]) -> None:
+        """Forget the remembered cells that lie inside a ranger's cone nearer than its return
+        less a cell (the sound passed them), or, for no echo, nearer than
+        ``clear_no_echo_m`` (farther, a wall at a slant sends no echo back: only near is
+        silence taken as free)."""
+        remembered = np.flatnonzero(self.remembered(t_s))
+        if len(remembered) == 0:
+            return
+        c = self.params.cell_m
+        i, j = np.divmod(remembered, self.cells)
+        x = self.x0_m + (i + 0.5) * c - pose.x_m
+        y = self.y0_m + (j + 0.5) * c - pose.y_m
+        cos_t, sin_t = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
+        bx, by = cos_t * x + sin_t * y, -sin_t * x + cos_t * y     # body frame
+        gone = np.zeros(len(remembered), dtype=bool)
+        for mount, reading in zip(self.geometry.rangers, readings, strict=True):
+            reach = self.params.clear_no_echo_m if reading is None else reading - c
+            dx, dy = bx - mount.x_m, by - mount.y_m
+            off = np.abs(np.arctan2(dy, dx) - mount.yaw_rad)
+            off = np.minimum(off, 2.0 * math.pi - off)
+            gone |= (off <= mount.half_cone_rad) & (np.hypot(dx, dy) < reach)
+        self._seen_s.reshape(-1)[remembered[gone]] = -math.inf
+
+    def remembered(self, t_s: float) -> np.ndarray:
+        """Which cells of the window are remembered occupied at ``t_s`` (s), [i (x), j (y)]."""
+        return t_s - self._seen_s < self.params.memory_s
+
+    def _recost(self, t_s: float) -> None:
+        p = self.params
+        d = self._near_distance(self.remembered(t_s))
+        self._blocked = d <= self.block_m
+        near = np.clip(1.0 - d / p.near_m, 0.0, 1.0)
+        self._step_cost = p.cell_m * np.where(self._blocked, p.blocked_cost,
+                                              1.0 + p.near_cost * near)
+        self._diagonal_cost = _DIAGONAL * self._step_cost
+
+    def _near_distance(self, remembered: np.ndarray) -> np.ndarray:
+        """Distance (m) from each cell's centre to the nearest remembered cell's centre, up to
+        the larger of ``near_m`` and ``block_m`` (``inf`` beyond): the remembered cells
+        dilated ring by ring, nearest ring first."""
+        n, reach = self.cells, self._reach
+        d = np.full((n, n), math.inf)
+        if not remembered.any():
+            return d
+        padded = np.zeros((n + 2 * reach, n + 2 * reach), dtype=bool)
+        padded[reach:reach + n, reach:reach + n] = remembered
+        hit = np.empty((n, n), dtype=bool)
+        for distance_m, offsets in reversed(self._rings):   # nearest ring last: it wins
+            hit.fill(False)
+            for di, dj in offsets:
+                np.logical_or(hit, padded[reach + di:reach + di + n, reach + dj:reach + dj + n],
+                              out=hit)
+            np.copyto(d, distance_m, where=hit)
+        return d
+
+    def _sweep(self) -> None:
+        """One Jacobi sweep of the cost-to-go equation over the window: the lowest of the
+        four side neighbours plus a step, against the lowest diagonal one plus √2 steps."""
+        v = self._value
+        side, diagonal = self._side_buf, self._diagonal_buf
+        np.minimum(v[2:, 1:-1], v[:-2, 1:-1], out=side)
+        np.minimum(side, v[1:-1, 2:], out=side)
+        np.minimum(side, v[1:-1, :-2], out=side)
+        np.minimum(v[2:, 2:], v[2:, :-2], out=diagonal)
+        np.minimum(diagonal, v[:-2, 2:], out=diagonal)
+        np.minimum(diagonal, v[:-2, :-2], out=diagonal)
+        side += self._step_cost
+        diagonal += self._diagonal_cost
+        np.minimum(side, diagonal, out=v[1:-1, 1:-1])
+        gi, gj = self.index(*self._goal)
+        if self._inside(gi, gj):
+            v[gi + 1, gj + 1] = 0.0
+
+    # -- aim ----------------------------------------------------------------------------
+    def value_at(self, x_m: float, y_m: float) -> float:
+        """Cost to go (m of weighted way) of the cell holding (``x_m``, ``y_m``); the straight
+        distance to the goal outside the window."""
+        i, j = self.index(x_m, y_m)
+        if self._inside(i, j):
+            return float(self._value[i + 1, j + 1])
+        return math.hypot(self._goal[0] - x_m, self._goal[1] - y_m)
+
+    def _track_detour(self, pose: Pose) -> None:
+        """Start a detour when the field prices the way from the vehicle dearer than
+        ``detour_share`` × the straight distance + ``detour_extra_m``; end it when the price
+        is back within ``leave_share`` × it + ``leave_extra_m``."""
+        p, goal = self.params, self._goal
+        straight = math.hypot(goal[0] - pose.x_m, goal[1] - pose.y_m)
+        i, j = self.index(pose.x_m, pose.y_m)
+        if not self._inside(i, j):
+            self.detour = False
+            return
+        value = self._value[i + 1, j + 1]
+        if self.detour:
+            self.detour = bool(value > p.leave_share * straight + p.leave_extra_m)
+        else:
+            self.detour = bool(value > p.detour_share * straight + p.detour_extra_m)
+
+    def gain(self, before: tuple[float, float], after: tuple[float, float]) -> float:
+        """The way made good (m) moving from ``before`` to ``after`` (world, m): down the
+        current field during a detour (a change of the field, a wall seen, is not a step
+        backwards, only motion is), else towards the goal in a straight line."""
+        if self.detour:
+            return self.value_at(*before) - self.value_at(*after)
+        goal = self._goal
+        return (math.hypot(goal[0] - before[0], goal[1] - before[1])
+                - math.hypot(goal[0] - after[0], goal[1] - after[1]))
+
+    def aim(self, pose: Pose) -> tuple[float, float]:
+        """The point (world, m) the steering should head for (see the module docstring)."""
+        c = self.params.cell_m
+        goal = self._goal
+        i, j = self.index(pose.x_m, pose.y_m)
+        if not self.detour:
+            return goal
+        gi, gj = self.index(*goal)
+        path = self._descent(i, j, (gi, gj), math.ceil(self.params.aim_m / c))
+        if not path:
+            return goal
+        i, j = path[-1]
+        if (i, j) == (gi, gj) and self._clear(pose, goal):
+            return goal
+        # the farthest of the descent's end, middle and first cell in sight
+        for cell in dict.fromkeys((path[-1], path[len(path) // 2], path[0])):
+            point = self._centre(*cell)
+            if self._clear(pose, point):
+                return point
+        return self._centre(*path[0])
+
+    def _descent(self, i: int, j: int, goal: tuple[int, int], steps: int
+                 ) -> list[tuple[int, int]]:
+        """Up to ``steps`` cells of steepest descent of the field from cell (i, j), stopping
+        at the goal's cell, at the window's edge or where nothing lower is next (read from
+        the field around (i, j) once, as lists: a few Python reads per step)."""
+        lo_i, lo_j = max(0, i - steps), max(0, j - steps)
+        block = self._value[lo_i:i + steps + 3, lo_j:j + steps + 3].tolist()
+        path: list[tuple[int, int]] = []
+        while len(path) < steps and self._inside(i, j) and (i, j) != goal:
+            row, col = i + 1 - lo_i, j + 1 - lo_j
+            here = block[row][col]
+            lowest, di, dj = min((block[row + di][col + dj], di, dj) for di, dj, _ in _STEPS)
+            if not lowest < here:
+                break
+            i, j = i + di, j + dj
+            path.append((i, j))
+        return path
+
+    def _centre(self, i: int, j: int) -> tuple[float, float]:
+        c = self.params.cell_m
+        return self.x0_m + (i + 0.5) * c, self.y0_m + (j + 0.5) * c
+
+    def _clear(self, pose: Pose, point: tuple[float, float]) -> bool:
+        """True if the straight segment from the vehicle to ``point`` crosses no blocked cell
+        (sampled every half cell; the vehicle's own cell does not count)."""
+        c = self.params.cell_m
+        length = math.hypot(point[0] - pose.x_m, point[1] - pose.y_m)
+        samples = np.arange(c, length + c / 4.0, c / 2.0)
+        if len(samples) == 0:
+            return True
+        ux, uy = (point[0] - pose.x_m) / length, (point[1] - pose.y_m) / length
+        i = np.floor((pose.x_m + samples * ux - self.x0_m) / c).astype(np.intp)
+        j = np.floor((pose.y_m + samples * uy - self.y0_m) / c).astype(np.intp)
+        inside = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
+        return not self._blocked[i[inside], j[inside]].any()
+
+
+def _rings(radius_m: float, cell_m: float
+           ) -> tuple[int, list[tuple[float, list[tuple[int, int]]]]]:
+    """The cell offsets within ``radius_m`` (m) grouped by their length, shortest first, as
+    (length m, offsets), and the largest |offset| along an axis, cells."""
+    reach = math.floor(radius_m / cell_m)
+    by_length: dict[int, list[tuple[int, int]]] = {}
+    for di in range(-reach, reach + 1):
+        for dj in range(-reach, reach + 1):
+            if (di * di + dj * dj) * cell_m * cell_m <= radius_m * radius_m:
+                by_length.setdefault(di * di + dj * dj, []).append((di, dj))
+    return reach, [(math.sqrt(k) * cell_m, by_length[k]) for k in sorted(by_length)]
