@@ -24,12 +24,18 @@ y ∈ [y0 + j c, y0 + (j+1) c), with (x0, y0) the window's corner, metres.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
 from pi_controller.estimation.estimator import Pose
 from pi_controller.guarded.geometry import RangerMount, VehicleGeometry
+
+PASSED_KEPT = 32
+"""Returns whose passed-through cells are kept for :meth:`EvidenceGrid.take_passed` (the
+newest; a ping every 30 ms fills it in about a second, so memory stays bounded when nobody
+takes them)."""
 
 OCCUPIED_LIST_M = 2.0
 """Half-side (m) of the square of occupied cells listed at once for the queries of a cycle."""
@@ -125,6 +131,7 @@ class EvidenceGrid:
         self.y0_m = 0.0
         self._t_s: float | None = None
         self._cones = [_ConeTemplate(m, p.cell_m) for m in geometry.rangers]
+        self._passed: deque[np.ndarray] = deque(maxlen=PASSED_KEPT)
         self._decay_s = p.decay_time_s
         self._centre_on(0.0, 0.0)
 
@@ -180,6 +187,7 @@ class EvidenceGrid:
         di = round((self.x0_m - old_x0) / c)
         dj = round((self.y0_m - old_y0) / c)
         self._evidence = shifted(self._evidence, di, dj)
+        self._passed.clear()
         i0, i1, j0, j1 = self._live
         n = self.cells
         self._live = (max(0, i0 - di), min(n, i1 - di), max(0, j0 - dj), min(n, j1 - dj))
@@ -189,6 +197,7 @@ class EvidenceGrid:
         """Forget everything (the map no longer matches the estimate)."""
         self._evidence[:] = 0.0
         self._live = (0, 0, 0, 0)
+        self._passed.clear()
         self._changed()
 
     def rebase(self, old: Pose, new: Pose) -> None:
@@ -212,6 +221,7 @@ class EvidenceGrid:
         resampled = np.zeros_like(old_grid)
         resampled[inside] = old_grid[si[inside], sj[inside]]
         self._evidence = resampled
+        self._passed.clear()
         self._bound_live()
         self._changed()
 
@@ -260,6 +270,8 @@ class EvidenceGrid:
         if free_end and p.free_evidence:
             cells = flat[:free_end][inside[:free_end]]
             grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
+            if range_m is not None:
+                self._passed.append(cells)
         if range_m is not None:
             keep = inside[arc_start:arc_end]
             cells = flat[arc_start:arc_end][keep]
@@ -294,6 +306,17 @@ class EvidenceGrid:
             self._evidence[i, j] = min(self._evidence[i, j] + evidence, self.params.max_evidence)
             self._extend_live(i, i + 1, j, j + 1)
             self._changed()
+
+    def take_passed(self) -> np.ndarray:
+        """The (i, j) cells (K × 2, a cell may repeat) that the sound of a return passed
+        through (the cone before its arc) since the last call or the last shift of the window
+        (at most the last ``PASSED_KEPT`` returns), then forgotten here: what a return shows
+        free, unlike "no echo", which a wall at a slant also gives."""
+        if not self._passed:
+            return np.empty((0, 2), dtype=np.intp)
+        flat = np.concatenate(self._passed)
+        self._passed.clear()
+        return np.stack(np.divmod(flat, self.cells), axis=1)
 
     # -- queries --------------------------------------------------------------------------
     def index(self, x_m: float, y_m: float) -> tuple[int, int]:

@@ -261,7 +261,7 @@ class GuardedNavigator:
         self.trail.add(pose)
         threat = self.movers.update(t_s, pose, readings)
         goal, distance = self._goal(t_s, pose)
-        self.route.update(t_s, pose, goal, readings)
+        self.route.update(t_s, pose, goal)
         if self._done is None and distance < p.goal_tolerance_m:
             self._done = Mode.GOAL
         elif self._done is None and t_s - self._start_s > p.time_limit_s:
@@ -302,6 +302,7 @@ class GuardedNavigator:
             if fired is not None:
                 self.escape.start(t_s, pose, distance)
                 self.recoveries += 1
+                self.route.arm(t_s)
         return GuardedDecision(**fields, waypoint=self.index, goal_distance_m=distance,
                                recovery=self.escape.phase.value, stuck=fired, threat=threat,
                                recoveries=self.recoveries, aim=self._aim)

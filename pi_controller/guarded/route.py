@@ -9,34 +9,39 @@ round.
 - **Memory.** A window of ``size_m`` × ``size_m`` in cells ``cell_m`` wide, aligned to
   multiples of ``cell_m`` in the odometry (world) frame and kept centred on the vehicle (it
   shifts by whole cells once the vehicle is ``recentre_m`` from its centre). A cell is
-  *remembered* for ``memory_s`` after the evidence grid last held a cell with at least
-  ``remember_evidence`` in it (the grid's own threshold for occupied by default),
+  *remembered* for ``memory_s`` after the evidence grid last held an occupied cell in it,
   longer than the grid's own decay, so the walls of a trap still count after the vehicle has
   turned its back on them; a remembered cell the body passes over is forgotten (nothing solid
-  is where the vehicle is), and so is one a cone sees through (nearer than its return, or
-  than ``clear_no_echo_m`` when it hears nothing): what moved away is forgotten as soon as a
-  cone looks at where it was.
+  is where the vehicle is), and so is one the sound of a return passed through (the grid's
+  cells before the return's arc, :meth:`EvidenceGrid.take_passed`): what moved away is
+  forgotten once a cone hears past where it was. "No echo" forgets nothing here: a wall at a
+  slant gives it too, and the walls of a trap are what the memory is for.
 - **Cost.** Crossing a cell costs its width times ``1 + near_cost · (1 − d / near_m)`` within
-  ``near_m`` of a remembered cell (d the distance between centres), and ``blocked_cost`` times
+  ``near_m`` of a remembered cell (d the chessboard distance between centres, the larger of
+  the two axis offsets: cheap to grow, and a little wider than round), and ``blocked_cost`` times
   its width within ``block_m`` (the body's half-width: its axle there would put it on the
   cell). Every cost is finite: a gap the map's 15° arcs have smeared shut is still a way, only
   a dear one; the governor and the steering decide whether the body fits. What the vehicle has
   never seen is free (the free-space assumption of incremental planners).
 - **Cost to go.** ``V`` (m of weighted way) obeys V(cell) = min over its 8 neighbours of
   V(neighbour) + step · cost(cell), V(goal cell) = 0, and outside the window the straight-line
-  distance to the goal. ``sweeps_per_cycle`` Jacobi sweeps of that equation run each cycle,
+  distance to the goal. ``sweeps_per_cycle`` Jacobi sweeps of that equation run each cycle
+  (one: the field's changes travel 5 m/s, eight times the cruise speed),
   from the last cycle's field: the field follows the map with a lag of about one cell per
   sweep, it rises where a new wall cuts a way as surely as it falls where one opens (each sweep
   recomputes every cell from its neighbours alone), and a cycle costs the same whatever the
   map.
-- **Aim.** The goal itself, unless the vehicle is on a detour: one starts when the field prices
-  the way from the vehicle dearer than ``detour_share`` times the straight distance plus
-  ``detour_extra_m`` (a trap, a wall across, a pocket of clutter: a box or two in the way
-  stay the steering's to pass, as without a route) and ends when the price is back within
+- **Aim.** The goal itself, unless the vehicle is on a detour: one starts when the straight
+  segment to the goal, priced cell by cell at the same costs, is dearer than ``detour_share``
+  times the field's best way plus ``detour_extra_m`` (a trap, a wall across, a pocket of
+  clutter: while the straight way is about as good as any, even through a crowded small room,
+  the steering passes what is in it, as without a route), and ends when it is back within
   ``leave_share`` times it plus ``leave_extra_m``. On a detour, from the vehicle's cell,
   steepest descent of V for up to ``aim_m``; the aim is the farthest of the descent's end
   (the goal if it reaches it), middle and first cell that the straight segment from the
-  vehicle reaches without crossing a cell within ``block_m`` of a remembered one.
+  vehicle reaches without crossing a cell within ``block_m`` of a remembered one. An aim is
+  held for ``aim_hold_s`` while it stays in sight and farther than ``aim_reached_m`` (the
+  field moves a little every cycle; the steering should not chase it).
 
 All positions are world frame, metres; times seconds.
 """
@@ -66,13 +71,14 @@ class RouteParams:
     cell_m: float = 0.1
     recentre_m: float = 1.0
     memory_s: float = 30.0
-    remember_evidence: float = 0.5
-    clear_no_echo_m: float = 0.0
     near_m: float = 0.35
     near_cost: float = 3.0
     blocked_cost: float = 25.0
-    sweeps_per_cycle: int = 2
+    sweeps_per_cycle: int = 1
     aim_m: float = 1.0
+    aim_hold_s: float = 1.0
+    aim_reached_m: float = 0.25
+    armed_s: float = 30.0
     detour_share: float = 1.3
     detour_extra_m: float = 0.5
     leave_share: float = 1.1
@@ -97,14 +103,18 @@ class Route:
         p = self.params
         self.cells = round(p.size_m / p.cell_m)
         self.block_m = geometry.footprint_width_m / 2.0
-        self._reach, self._rings = _rings(max(p.near_m, self.block_m), p.cell_m)
+        self._reach = math.floor(max(p.near_m, self.block_m) / p.cell_m)
+        self._ratio = round(p.cell_m / grid.params.cell_m)
+        if not math.isclose(self._ratio * grid.params.cell_m, p.cell_m) or self._ratio < 1:
+            raise ValueError(f"route: cell_m ({p.cell_m} m) must be a whole number of the "
+                             f"evidence grid's cells ({grid.params.cell_m} m)")
         n = self.cells
         self._seen_s = np.full((n, n), -math.inf)
-        self._value = np.zeros((n + 2, n + 2))   # a ring of cells outside the window
-        self._step_cost = np.full((n, n), p.cell_m)
+        self._value = np.zeros((n + 2, n + 2), dtype=np.float32)   # a ring outside the window
+        self._step_cost = np.full((n, n), p.cell_m, dtype=np.float32)
         self._diagonal_cost = _DIAGONAL * self._step_cost
-        self._side_buf = np.empty((n, n))
-        self._diagonal_buf = np.empty((n, n))
+        self._side_buf = np.empty((n, n), dtype=np.float32)
+        self._diagonal_buf = np.empty((n, n), dtype=np.float32)
         self._blocked = np.zeros((n, n), dtype=bool)
         self._cost_s = -math.inf
         self._recost_due = False
@@ -113,7 +123,10 @@ class Route:
         self.y0_m = 0.0
         self._placed = False
         self.detour = False
-        """True while the way the field prices is much longer than the straight one."""
+        """True while the straight way is much dearer than the field's best one."""
+        self._held: tuple[tuple[float, float], float] | None = None   # (aim, since when, s)
+        self._t_s = 0.0
+        self._armed_until_s = -math.inf
 
     # -- window -------------------------------------------------------------------------
     def _corner_for(self, x_m: float, y_m: float) -> tuple[float, float]:
@@ -150,7 +163,7 @@ class Route:
         straight = np.hypot(x[:, None] - goal[0], y[None, :] - goal[1])
         inside = straight[1:-1, 1:-1]
         straight[1:-1, 1:-1] = np.where(np.isnan(inner), inside, inner)
-        self._value = straight
+        self._value = straight.astype(np.float32)
 
     def index(self, x_m: float, y_m: float) -> tuple[int, int]:
         """The (i, j) cell of world point (``x_m``, ``y_m``) (may lie outside the window)."""
@@ -164,19 +177,17 @@ class Route:
         """Forget everything remembered (the estimate jumped: the map no longer matches)."""
         self._seen_s[:] = -math.inf
         self.detour = False
+        self._held = None
         if self._placed:
             self._reset_value(np.full((self.cells, self.cells), math.nan))
         self._cost_s = -math.inf
 
     # -- each cycle ---------------------------------------------------------------------
-    def update(self, t_s: float, pose: Pose, goal: tuple[float, float],
-               readings: tuple[float | None, ...] = ()) -> None:
+    def update(self, t_s: float, pose: Pose, goal: tuple[float, float]) -> None:
         """Take the map at ``t_s`` (s) with the vehicle at ``pose`` and the goal at ``goal``
-        (world, m) and this frame's readings (m, mount order, ``None`` = no echo): forget
-        what the cones see gone, remember, recost (every ``cost_period_s``), sweep."""
+        (world, m): remember (every ``cost_period_s``), recost (the cycle after), sweep."""
         p = self.params
-        if readings:
-            self._see_through(t_s, pose, readings)
+        self._t_s = t_s
         if goal != self._goal:
             self._goal = goal
             if self._placed:
@@ -194,16 +205,15 @@ class Route:
         self._track_detour(pose)
 
     def _remember(self, t_s: float, pose: Pose) -> None:
-        """Stamp the cells holding occupied grid cells with ``t_s``; forget those whose
-        centres lie within the body's half-width of the axle (the body is there)."""
-        grid, c = self.grid, self.params.cell_m
-        gi, gj = np.nonzero(grid.evidence >= self.params.remember_evidence)
-        if len(gi):
-            g = grid.params.cell_m
-            i = np.floor((grid.x0_m + (gi + 0.5) * g - self.x0_m) / c).astype(np.intp)
-            j = np.floor((grid.y0_m + (gj + 0.5) * g - self.y0_m) / c).astype(np.intp)
-            keep = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
-            self._seen_s[i[keep], j[keep]] = t_s
+        """Forget the cells a return's sound passed through since the last time; stamp those
+        holding occupied grid cells with ``t_s``; forget those whose centres lie within the
+        body's half-width of the axle (the body is there)."""
+        grid = self.grid
+        i, j = self._from_grid(grid.take_passed())
+        self._seen_s[i, j] = -math.inf
+        half = self.cells * self.params.cell_m / 2.0
+        i, j = self._from_grid(grid.occupied_cells(pose.x_m, pose.y_m, half))
+        self._seen_s[i, j] = t_s
         body = self.geometry.footprint_width_m / 2.0
         ci, cj = self.index(pose.x_m, pose.y_m)
         reach = math.ceil(body / self.params.cell_m)
@@ -215,60 +225,53 @@ class Route:
             under = np.hypot(dx[:, None], dy[None, :]) <= body
             self._seen_s[i0:i1, j0:j1][under] = -math.inf
 
-    def _see_through(self, t_s: float, pose: Pose, readings: tuple[float | None, ...]) -> None:
-        """Forget the remembered cells that lie inside a ranger's cone nearer than its return
-        less a cell (the sound passed them), or, for no echo, nearer than
-        ``clear_no_echo_m`` (farther, a wall at a slant sends no echo back: only near is
-        silence taken as free)."""
-        remembered = np.flatnonzero(self.remembered(t_s))
-        if len(remembered) == 0:
-            return
-        c = self.params.cell_m
-        i, j = np.divmod(remembered, self.cells)
-        x = self.x0_m + (i + 0.5) * c - pose.x_m
-        y = self.y0_m + (j + 0.5) * c - pose.y_m
-        cos_t, sin_t = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
-        bx, by = cos_t * x + sin_t * y, -sin_t * x + cos_t * y     # body frame
-        gone = np.zeros(len(remembered), dtype=bool)
-        for mount, reading in zip(self.geometry.rangers, readings, strict=True):
-            reach = self.params.clear_no_echo_m if reading is None else reading - c
-            dx, dy = bx - mount.x_m, by - mount.y_m
-            off = np.abs(np.arctan2(dy, dx) - mount.yaw_rad)
-            off = np.minimum(off, 2.0 * math.pi - off)
-            gone |= (off <= mount.half_cone_rad) & (np.hypot(dx, dy) < reach)
-        self._seen_s.reshape(-1)[remembered[gone]] = -math.inf
+    def _from_grid(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The window's (i, j) of the evidence grid's cells (K × 2) that lie in it (both
+        windows are aligned to multiples of the grid's cell, and a route cell is a whole
+        number of grid cells: integer arithmetic)."""
+        g = self.grid.params.cell_m
+        off_i = round((self.grid.x0_m - self.x0_m) / g)
+        off_j = round((self.grid.y0_m - self.y0_m) / g)
+        i = (cells[:, 0] + off_i) // self._ratio
+        j = (cells[:, 1] + off_j) // self._ratio
+        keep = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
+        return i[keep], j[keep]
 
     def remembered(self, t_s: float) -> np.ndarray:
         """Which cells of the window are remembered occupied at ``t_s`` (s), [i (x), j (y)]."""
         return t_s - self._seen_s < self.params.memory_s
 
     def _recost(self, t_s: float) -> None:
-        p = self.params
-        d = self._near_distance(self.remembered(t_s))
-        self._blocked = d <= self.block_m
-        near = np.clip(1.0 - d / p.near_m, 0.0, 1.0)
-        self._step_cost = p.cell_m * np.where(self._blocked, p.blocked_cost,
-                                              1.0 + p.near_cost * near)
-        self._diagonal_cost = _DIAGONAL * self._step_cost
-
-    def _near_distance(self, remembered: np.ndarray) -> np.ndarray:
-        """Distance (m) from each cell's centre to the nearest remembered cell's centre, up to
-        the larger of ``near_m`` and ``block_m`` (``inf`` beyond): the remembered cells
-        dilated ring by ring, nearest ring first."""
-        n, reach = self.cells, self._reach
-        d = np.full((n, n), math.inf)
-        if not remembered.any():
-            return d
-        padded = np.zeros((n + 2 * reach, n + 2 * reach), dtype=bool)
-        padded[reach:reach + n, reach:reach + n] = remembered
-        hit = np.empty((n, n), dtype=bool)
-        for distance_m, offsets in reversed(self._rings):   # nearest ring last: it wins
-            hit.fill(False)
-            for di, dj in offsets:
-                np.logical_or(hit, padded[reach + di:reach + di + n, reach + dj:reach + dj + n],
-                              out=hit)
-            np.copyto(d, distance_m, where=hit)
-        return d
+        """The step costs from what is remembered at ``t_s`` (s): the remembered cells grown
+        one ring of 8 neighbours at a time (two passes of three-cell ORs, along i then j),
+        so a cell k rings out lies k cells off in chessboard distance (the larger of the two
+        axis offsets: cheap to grow, a little wider than round); each ring priced as the
+        module docstring says, the nearest ring winning."""
+        p, c = self.params, self.params.cell_m
+        grown = self.remembered(t_s)
+        cost = np.full(grown.shape, c, dtype=np.float32)
+        self._blocked = np.zeros(grown.shape, dtype=bool)
+        if grown.any():
+            rings = [grown.copy()]
+            along = np.empty_like(grown)
+            for _ in range(self._reach):
+                along[:] = grown
+                along[1:] |= grown[:-1]
+                along[:-1] |= grown[1:]
+                grown[:] = along
+                grown[:, 1:] |= along[:, :-1]
+                grown[:, :-1] |= along[:, 1:]
+                rings.append(grown.copy())
+            for k in range(self._reach, -1, -1):          # farthest first: the nearest wins
+                d = k * c
+                if d <= self.block_m:
+                    np.copyto(cost, c * p.blocked_cost, where=rings[k])
+                    self._blocked |= rings[k]
+                elif d < p.near_m:
+                    np.copyto(cost, c * (1.0 + p.near_cost * (1.0 - d / p.near_m)),
+                              where=rings[k])
+        self._step_cost = cost
+        self._diagonal_cost = np.float32(_DIAGONAL) * cost
 
     def _sweep(self) -> None:
         """One Jacobi sweep of the cost-to-go equation over the window: the lowest of the
@@ -298,20 +301,43 @@ class Route:
         return math.hypot(self._goal[0] - x_m, self._goal[1] - y_m)
 
     def _track_detour(self, pose: Pose) -> None:
-        """Start a detour when the field prices the way from the vehicle dearer than
-        ``detour_share`` × the straight distance + ``detour_extra_m``; end it when the price
-        is back within ``leave_share`` × it + ``leave_extra_m``."""
-        p, goal = self.params, self._goal
-        straight = math.hypot(goal[0] - pose.x_m, goal[1] - pose.y_m)
+        """Start a detour when the straight way to the goal, priced cell by cell on the
+        current costs, is dearer than ``detour_share`` × the field's best way +
+        ``detour_extra_m``; end it when it is back within ``leave_share`` × it +
+        ``leave_extra_m``."""
+        p = self.params
         i, j = self.index(pose.x_m, pose.y_m)
         if not self._inside(i, j):
             self.detour = False
             return
-        value = self._value[i + 1, j + 1]
+        best = float(self._value[i + 1, j + 1])
         if self.detour:
-            self.detour = bool(value > p.leave_share * straight + p.leave_extra_m)
-        else:
-            self.detour = bool(value > p.detour_share * straight + p.detour_extra_m)
+            self.detour = self._straight_price(pose) > p.leave_share * best + p.leave_extra_m
+        elif self._t_s < self._armed_until_s:
+            self.detour = self._straight_price(pose) > p.detour_share * best + p.detour_extra_m
+
+    def arm(self, t_s: float) -> None:
+        """Allow detours to start for ``armed_s`` from ``t_s`` (s): the steering alone has
+        just failed (the stuck watch fired)."""
+        self._armed_until_s = t_s + self.params.armed_s
+
+    def _straight_price(self, pose: Pose) -> float:
+        """The price (m of weighted way) of the straight segment from the vehicle to the goal:
+        each half-cell sample at the step cost of its cell, per metre; unit price outside the
+        window."""
+        c, n, cost = self.params.cell_m, self.cells, self._step_cost
+        goal = self._goal
+        dx, dy = goal[0] - pose.x_m, goal[1] - pose.y_m
+        length = math.hypot(dx, dy)
+        if length == 0.0:
+            return 0.0
+        step = c / 2.0
+        s = np.arange(step / 2.0, length, step)
+        i = np.floor((pose.x_m + s * (dx / length) - self.x0_m) / c).astype(np.intp)
+        j = np.floor((pose.y_m + s * (dy / length) - self.y0_m) / c).astype(np.intp)
+        inside = (i >= 0) & (i < n) & (j >= 0) & (j < n)
+        priced = float(cost[i[inside], j[inside]].sum()) * step / c
+        return priced + (len(s) - int(inside.sum())) * step
 
     def gain(self, before: tuple[float, float], after: tuple[float, float]) -> float:
         """The way made good (m) moving from ``before`` to ``after`` (world, m): down the
@@ -325,11 +351,24 @@ class Route:
 
     def aim(self, pose: Pose) -> tuple[float, float]:
         """The point (world, m) the steering should head for (see the module docstring)."""
+        p = self.params
+        if not self.detour:
+            self._held = None
+            return self._goal
+        if self._held is not None:
+            point, since = self._held
+            if (self._t_s - since < p.aim_hold_s and self._clear(pose, point)
+                    and math.hypot(point[0] - pose.x_m, point[1] - pose.y_m) > p.aim_reached_m):
+                return point
+        point = self._fresh_aim(pose)
+        self._held = (point, self._t_s)
+        return point
+
+    def _fresh_aim(self, pose: Pose) -> tuple[float, float]:
+        """The aim down the field from where the vehicle is now."""
         c = self.params.cell_m
         goal = self._goal
         i, j = self.index(pose.x_m, pose.y_m)
-        if not self.detour:
-            return goal
         gi, gj = self.index(*goal)
         path = self._descent(i, j, (gi, gj), math.ceil(self.params.aim_m / c))
         if not path:
@@ -368,27 +407,19 @@ class Route:
 
     def _clear(self, pose: Pose, point: tuple[float, float]) -> bool:
         """True if the straight segment from the vehicle to ``point`` crosses no blocked cell
-        (sampled every half cell; the vehicle's own cell does not count)."""
-        c = self.params.cell_m
-        length = math.hypot(point[0] - pose.x_m, point[1] - pose.y_m)
-        samples = np.arange(c, length + c / 4.0, c / 2.0)
-        if len(samples) == 0:
+        (sampled every half cell from one cell out: the vehicle's own cell does not count; a
+        few samples, so plain Python beats array calls)."""
+        c, n, blocked = self.params.cell_m, self.cells, self._blocked
+        dx, dy = point[0] - pose.x_m, point[1] - pose.y_m
+        length = math.hypot(dx, dy)
+        if length < c:
             return True
-        ux, uy = (point[0] - pose.x_m) / length, (point[1] - pose.y_m) / length
-        i = np.floor((pose.x_m + samples * ux - self.x0_m) / c).astype(np.intp)
-        j = np.floor((pose.y_m + samples * uy - self.y0_m) / c).astype(np.intp)
-        inside = (i >= 0) & (i < self.cells) & (j >= 0) & (j < self.cells)
-        return not self._blocked[i[inside], j[inside]].any()
-
-
-def _rings(radius_m: float, cell_m: float
-           ) -> tuple[int, list[tuple[float, list[tuple[int, int]]]]]:
-    """The cell offsets within ``radius_m`` (m) grouped by their length, shortest first, as
-    (length m, offsets), and the largest |offset| along an axis, cells."""
-    reach = math.floor(radius_m / cell_m)
-    by_length: dict[int, list[tuple[int, int]]] = {}
-    for di in range(-reach, reach + 1):
-        for dj in range(-reach, reach + 1):
-            if (di * di + dj * dj) * cell_m * cell_m <= radius_m * radius_m:
-                by_length.setdefault(di * di + dj * dj, []).append((di, dj))
-    return reach, [(math.sqrt(k) * cell_m, by_length[k]) for k in sorted(by_length)]
+        ux, uy = dx / length, dy / length
+        s = c
+        while s < length + c / 4.0:
+            i = math.floor((pose.x_m + s * ux - self.x0_m) / c)
+            j = math.floor((pose.y_m + s * uy - self.y0_m) / c)
+            if 0 <= i < n and 0 <= j < n and blocked[i, j]:
+                return False
+            s += c / 2.0
+        return True

@@ -4,8 +4,10 @@ In the spirit of Borenstein and Koren's VFH+: the occupied cells within ``look_m
 are binned by world bearing into ``sectors`` sectors, each cell widened by the angle under which
 it would touch the body's side, γ = asin((w/2 + ``pass_margin_m``) / d) for a cell d metres
 away (w the footprint width). A sector's *free run* is the distance to the nearest cell that
-blocks it, less the reach of the body's front. The direction driven to is the free sector
-(free run at least ``min(goal distance, free_need_m)``) nearest the goal bearing, with a small
+blocks it, less the reach of the body's front. "The goal" here is the aim the route gives
+(:mod:`~pi_controller.guarded.route`: the goal itself, or a point on the way round a trap);
+only the slow-down near the goal reads the goal's own distance. The direction driven to is the
+free sector (free run at least ``min(aim distance, free_need_m)``) nearest its bearing, with a small
 preference (``turn_weight``) for the current heading; when no sector is free, the one with the
 longest free run. (VFH+'s third term, a preference for the direction chosen the cycle before,
 was tried and left out: it kept the vehicle on a committed detour into the path of movers in
@@ -57,7 +59,7 @@ class SteeringParams:
     spin_rad: float = math.radians(60.0)
     stop_m: float = 0.1
     slow_m: float = 0.6
-    approach_gain: float = 1.5
+    approach_gain: float = 0.8
     side_hysteresis_rad: float = math.radians(30.0)
     side_keep_rad: float = math.radians(60.0)
     need_shares: tuple[float, ...] = (1.0, 0.75, 0.5, 0.35)

@@ -152,3 +152,22 @@ def test_a_reading_count_that_does_not_match_the_rangers_is_an_error():
 def test_grid_settings_are_checked():
     with pytest.raises(ValueError, match="cell_m"):
         GridParams(size_m=1.0, cell_m=0.5)
+
+
+def test_the_cells_a_return_passed_are_handed_out_once_and_no_echo_hands_out_none():
+    grid = EvidenceGrid(CH3_VEHICLE)
+    grid.update(0.0, Pose(0.0, 0.0, 0.0), (None, None, None))
+    assert len(grid.take_passed()) == 0
+    grid.update(0.1, Pose(0.0, 0.0, 0.0), (None, 1.0, None))
+    passed = grid.take_passed()
+    c = grid.params.cell_m
+    x = grid.x0_m + (passed[:, 0] + 0.5) * c
+    y = grid.y0_m + (passed[:, 1] + 0.5) * c
+    front_x = 0.125
+    assert len(passed) > 10
+    assert x.min() >= front_x - c and x.max() < front_x + 1.0       # before the arc only
+    assert np.all(np.abs(y) <= (x - front_x + c) * math.tan(HALF_CONE) + c)
+    assert len(grid.take_passed()) == 0                             # handed out once
+    grid.update(0.2, Pose(0.0, 0.0, 0.0), (None, 1.0, None))
+    grid.follow(3.0, 0.0)                                           # the window shifts
+    assert len(grid.take_passed()) == 0

@@ -52,11 +52,23 @@ def test_a_goal_beyond_the_window_is_priced_by_its_straight_distance():
     assert route.aim(START) == (20.0, 0.0)
 
 
-def test_out_of_a_u_the_aim_leads_round_an_arm(rect):
+def test_unarmed_the_route_leaves_the_aim_at_the_goal_even_in_a_u(rect):
     grid = EvidenceGrid(G)
     u_open_towards_the_start(rect, grid)
     route = settled(Route(G, grid), START, GOAL, cycles=100)
     assert route.value_at(0.0, 0.0) > 3.0 + 1.0          # the way out and round is longer
+    assert not route.detour
+    assert route.aim(START) == GOAL
+
+
+def test_out_of_a_u_the_aim_leads_round_an_arm(rect):
+    grid = EvidenceGrid(G)
+    u_open_towards_the_start(rect, grid)
+    route = Route(G, grid)
+    route.arm(0.0)                                       # the stuck watch fired
+    settled(route, START, GOAL, cycles=100)
+    assert route.value_at(0.0, 0.0) > 3.0 + 1.0          # the way out and round is longer
+    assert route.detour
     aim = route.aim(START)
     assert aim != GOAL
     assert not crosses((0.0, 0.0), aim, 1.6, -0.9, 0.9)   # not at the closed side
@@ -97,9 +109,9 @@ def test_the_route_remembers_walls_the_grid_has_forgotten(rect):
 
 def test_a_wall_newly_seen_raises_the_field_and_is_not_a_step_back(rect):
     grid = EvidenceGrid(G)
-    # any way dearer than the straight one counts as a detour here
-    route = settled(Route(G, grid, RouteParams(detour_share=1.0, detour_extra_m=0.0)),
-                    START, GOAL)
+    route = Route(G, grid)
+    route.arm(0.0)
+    settled(route, START, GOAL)
     before = route.value_at(0.0, 0.0)
     u_open_towards_the_start(rect, grid)
     settled(route, START, GOAL, t_s=2.0, cycles=100)
@@ -171,20 +183,19 @@ def test_every_cost_is_finite_so_a_smeared_gap_stays_a_way(rect):
     assert value > 3.0                      # through the wall, dearly, or round beyond it
 
 
-def test_a_cone_that_sees_past_a_remembered_cell_forgets_it(rect):
+def test_a_return_heard_past_a_remembered_cell_forgets_it_and_silence_does_not(rect):
     grid = EvidenceGrid(G)
     rect(grid, 1.0, -0.05, 1.1, 0.05)      # a mover, straight ahead on the front axis
-    rect(grid, 3.0, -0.05, 3.1, 0.05)      # and something far ahead
-    route = settled(Route(G, grid, RouteParams(clear_no_echo_m=2.0)), START, GOAL, cycles=10)
-    near, far = route.index(1.05, 0.0), route.index(3.05, 0.0)
-    assert route.remembered(0.3)[near] and route.remembered(0.3)[far]
-    grid.reset()
-    silence = {m.name: None for m in G.rangers}
-    # no echo: silence clears what is near, not what a wall at a slant might be far off
-    route.update(0.4, START, GOAL, tuple(silence.values()))
-    assert not route.remembered(0.5)[near]
-    assert route.remembered(0.5)[far]
-    # a front return beyond it: the sound passed there
-    readings = tuple(3.5 if m.name == "front" else None for m in G.rangers)
-    route.update(0.6, START, GOAL, readings)
-    assert not route.remembered(0.7)[far]
+    route = settled(Route(G, grid), START, GOAL, cycles=10)
+    box = route.index(1.05, 0.0)
+    assert route.remembered(0.2)[box]
+    silence = tuple(None for _ in G.rangers)
+    for k in range(6):                      # no echo: the grid empties the cone ...
+        grid.update(0.2 + 0.02 * k, START, silence)
+    assert not grid.occupied(1.05, 0.0)
+    settled(route, START, GOAL, t_s=0.2, cycles=10)
+    assert route.remembered(0.4)[box]       # ... the route keeps it: a slanted wall is silent too
+    front = tuple(3.5 if m.name == "front" else None for m in G.rangers)
+    grid.update(0.4, START, front)          # a return from beyond it: the sound passed there
+    settled(route, START, GOAL, t_s=0.4, cycles=10)
+    assert not route.remembered(0.6)[box]

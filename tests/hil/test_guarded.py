@@ -35,14 +35,7 @@ vertices = [[1.2, 0.785], [1.4, 0.785], [1.4, 0.985], [1.2, 0.985]]
 """
 
 
-NEAR_GOAL_DITHER = ("the governor alternates slow left and right arcs 0.2 m before a goal "
-                    "0.35 m from two walls; the stuck detector reads it as oscillation "
-                    "(pi_controller/guarded/README.md, open cases)")
-
-
-@pytest.mark.parametrize("scenario", [
-    pytest.param(s, marks=pytest.mark.xfail(strict=True, reason=NEAR_GOAL_DITHER))
-    if s == "thesis_lab_1" else s for s in SCENARIOS + THESIS_LAB])
+@pytest.mark.parametrize("scenario", SCENARIOS + THESIS_LAB)
 def test_guarded_reaches_every_shipped_goal_without_contact(tmp_path, scenario: str) -> None:
     summary = sim(tmp_path, scenario)
     assert_safe_arrival(summary)
