@@ -5,23 +5,27 @@ SPEC.md is the description for people; this package is the one implementation in
 dataclasses, and the golden vectors (``vectors.txt``) that the firmware's tests replay too.
 """
 
-from protocol.codec import MAX_LINE_BYTES, decode, encode
+from protocol.codec import MAX_LINE_BYTES, Codec, codec_for, decode, encode
 from protocol.crc import crc16
 from protocol.errors import ProtocolError, Reason
 from protocol.messages import (
+    BASE,
     MESSAGE_SET,
     MESSAGE_SET_HASH,
     PROTOCOL_VERSION,
+    WITH_SIDE_RANGERS,
     Command,
     Event,
     Hello,
     HostHello,
     Message,
+    MessageSet,
     Motor,
     Ping,
     Pong,
     Sender,
     SensorFrame,
+    SideRanges,
     Status,
     Stop,
     seq_distance,
@@ -30,15 +34,19 @@ from protocol.messages import (
 from protocol.stream import Received, StreamDecoder
 
 __all__ = [
+    "BASE",
     "MAX_LINE_BYTES",
     "MESSAGE_SET",
     "MESSAGE_SET_HASH",
     "PROTOCOL_VERSION",
+    "WITH_SIDE_RANGERS",
+    "Codec",
     "Command",
     "Event",
     "Hello",
     "HostHello",
     "Message",
+    "MessageSet",
     "Motor",
     "Ping",
     "Pong",
@@ -47,9 +55,11 @@ __all__ = [
     "Received",
     "Sender",
     "SensorFrame",
+    "SideRanges",
     "Status",
     "Stop",
     "StreamDecoder",
+    "codec_for",
     "crc16",
     "decode",
     "encode",

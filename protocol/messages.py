@@ -4,6 +4,12 @@ Firmware → host: Hello (H), SensorFrame (S), Pong (P), Event (E).
 Host → firmware: HostHello (V), Motor (M), Stop (X), Ping (I), Command (C).
 Every message starts with its sequence number ``seq`` (0..65535, per sender, wraps to 0).
 SPEC.md describes each field for people; this table is what the code uses.
+
+Two message sets (:class:`MessageSet`): :data:`BASE`, the three-ranger vehicle's, and
+:data:`WITH_SIDE_RANGERS`, the base table with SideRanges (R) appended at its end, spoken by a
+firmware built with the optional side ranger pair. Each has its own signature and hash; the
+module-level names (``MESSAGE_SET``, ``MESSAGE_SET_HASH``, ``types_sent_by``, …) are the base
+set's.
 """
 
 from dataclasses import dataclass
@@ -133,7 +139,19 @@ class Command:
     value: int
 
 
-Message = Hello | SensorFrame | Pong | Event | HostHello | Motor | Stop | Ping | Command
+@dataclass(frozen=True, slots=True)
+class SideRanges:
+    """The side ranger pair's readings, sent immediately before the sensor frame they belong
+    to (same ``t_ms``) by a firmware built with the side rangers (:data:`WITH_SIDE_RANGERS`)."""
+
+    seq: int
+    t_ms: int                    # firmware clock of the S frame this belongs to, ms
+    side_left_mm: int | None     # left side ranger (+90°) distance, mm 20..4000, None = no echo
+    side_right_mm: int | None    # right side ranger (−90°) distance
+
+
+Message = (Hello | SensorFrame | Pong | Event | HostHello | Motor | Stop | Ping | Command
+           | SideRanges)
 
 
 @dataclass(frozen=True, slots=True)
@@ -181,22 +199,65 @@ MESSAGE_SET: tuple[MessageSpec, ...] = (
         word("key", 12), signed("value", INT32_MIN, INT32_MAX))),
 )
 
-SPEC_BY_TYPE: dict[str, MessageSpec] = {spec.type: spec for spec in MESSAGE_SET}
-SPEC_BY_CLASS: dict[type, MessageSpec] = {spec.cls: spec for spec in MESSAGE_SET}
+SIDE_RANGES_SPEC = MessageSpec("R", SideRanges, Sender.FIRMWARE, (
+    unsigned("t_ms", 0, UINT32_MAX), optional("side_left_mm", *_RANGE),
+    optional("side_right_mm", *_RANGE)))
+
+
+class MessageSet:
+    """A table of message types as one firmware build and the host agree on it: the specs
+    in table order, looked up by type letter and by class, with the set's signature and
+    hash (what both hellos carry)."""
+
+    def __init__(self, name: str, specs: tuple[MessageSpec, ...]) -> None:
+        self.name = name
+        self.specs = specs
+        self.by_type: dict[str, MessageSpec] = {spec.type: spec for spec in specs}
+        self.by_class: dict[type, MessageSpec] = {spec.cls: spec for spec in specs}
+        self.signature = f"v{PROTOCOL_VERSION};" + ";".join(spec.signature for spec in specs)
+        """The canonical text of the set, types in table order, joined by ';'."""
+        self.hash = crc16(self.signature.encode("ascii"))
+        """CRC-16 of the signature."""
+
+    def types_sent_by(self, sender: Sender) -> frozenset[str]:
+        """The type letters one end sends in this set (what the other end accepts)."""
+        return frozenset(spec.type for spec in self.specs if spec.sender is sender)
+
+    def __repr__(self) -> str:
+        return f"MessageSet({self.name!r}, {self.hash:04X})"
+
+
+BASE = MessageSet("base", MESSAGE_SET)
+"""The three-ranger vehicle's message set (hash EA40)."""
+WITH_SIDE_RANGERS = MessageSet("with side rangers", (*MESSAGE_SET, SIDE_RANGES_SPEC))
+"""The base set with SideRanges (R) appended at the end (hash 85D8): the firmware built
+with the side ranger pair."""
+MESSAGE_SETS = (BASE, WITH_SIDE_RANGERS)
+
+SPEC_BY_TYPE: dict[str, MessageSpec] = BASE.by_type
+SPEC_BY_CLASS: dict[type, MessageSpec] = BASE.by_class
+
+
+def spec_of(cls: type) -> MessageSpec:
+    """The spec of a message class in whichever set defines it (KeyError if none does)."""
+    for message_set in MESSAGE_SETS:
+        if cls in message_set.by_class:
+            return message_set.by_class[cls]
+    raise KeyError(cls.__name__)
 
 
 def message_set_signature() -> str:
-    """The canonical text of the whole message set, types in table order, joined by ';'."""
-    return f"v{PROTOCOL_VERSION};" + ";".join(spec.signature for spec in MESSAGE_SET)
+    """The canonical text of the base message set, types in table order, joined by ';'."""
+    return BASE.signature
 
 
-MESSAGE_SET_HASH = crc16(message_set_signature().encode("ascii"))
-"""CRC-16 of the signature: carried by both hellos so a firmware/host mismatch is caught."""
+MESSAGE_SET_HASH = BASE.hash
+"""CRC-16 of the base signature: carried by both hellos so a firmware/host mismatch is caught."""
 
 
 def types_sent_by(sender: Sender) -> frozenset[str]:
-    """The type letters one end sends (what the other end accepts)."""
-    return frozenset(spec.type for spec in MESSAGE_SET if spec.sender is sender)
+    """The type letters one end sends in the base set (what the other end accepts)."""
+    return BASE.types_sent_by(sender)
 
 
 def seq_distance(newer: int, older: int) -> int:

@@ -14,9 +14,9 @@ import re
 from collections import Counter
 from dataclasses import dataclass
 
-from protocol.codec import MAX_LINE_BYTES, decode
+from protocol.codec import MAX_LINE_BYTES, codec_for
 from protocol.errors import ProtocolError, Reason
-from protocol.messages import Message
+from protocol.messages import BASE, Message, MessageSet
 
 OK = "ok"
 EMPTY = "empty"
@@ -43,12 +43,17 @@ class StreamDecoder:
     """Splits a byte stream into lines and decodes them.
 
     ``accept``: the type letters this receiver expects (e.g. those the firmware sends); a valid
-    message of another type is counted as Reason.DIRECTION and not returned. Overlong lines are
-    discarded up to the next line end without being held in memory.
+    message of another type is counted as Reason.DIRECTION and not returned. ``messages``: the
+    message set the lines are decoded in (the base set unless given; a type it lacks is
+    ``unknown_type``). Overlong lines are discarded up to the next line end without being held
+    in memory.
     """
 
-    def __init__(self, accept: frozenset[str] | None = None) -> None:
+    def __init__(self, accept: frozenset[str] | None = None,
+                 messages: MessageSet = BASE) -> None:
         self.accept = accept
+        self.messages = messages
+        self._decode = codec_for(messages).decode
         self.counters: Counter[str] = Counter()
         self._buffer = bytearray()  # the current line so far, at most MAX_LINE_BYTES
         self._discarding = False    # the current line is overlong: skip to its line end
@@ -118,7 +123,7 @@ class StreamDecoder:
             self.counters[EMPTY] += 1
             return Received(line, None, None)
         try:
-            msg = decode(line)
+            msg = self._decode(line)
         except ProtocolError as error:
             return self._count_error(line, error)
         if self.accept is not None and line[1:2].decode() not in self.accept:

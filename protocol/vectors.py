@@ -15,7 +15,7 @@ way and compare strings. Lines starting with ``#`` and blank lines are comments.
 from dataclasses import dataclass
 from importlib.resources import files
 
-from protocol.messages import SEQ, SPEC_BY_CLASS, Message
+from protocol.messages import SEQ, Message, spec_of
 
 _ESCAPES = {"\\": 0x5C, "t": 0x09, "r": 0x0D, "n": 0x0A}
 
@@ -32,7 +32,7 @@ class Vector:
 
 def describe(msg: Message) -> str:
     """The message as ``TYPE seq=n field=text ...`` with every field in its wire spelling."""
-    spec = SPEC_BY_CLASS[type(msg)]
+    spec = spec_of(type(msg))
     parts = [spec.type, f"seq={SEQ.format(msg.seq)}"]
     parts += [f"{f.name}={f.format(getattr(msg, f.name))}" for f in spec.fields]
     return " ".join(parts)
