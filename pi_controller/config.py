@@ -71,6 +71,11 @@ class LinkConfig:
     """Longest wait between two reopening attempts, s."""
 
 
+FOOTPRINT_WIDTH_M = 0.45
+"""The ch. 3 vehicle's footprint width, m: the default of ``vehicle.footprint_width_m``, and
+twice the default side ranger offset (the side rangers sit on the body's flanks)."""
+
+
 @dataclasses.dataclass(frozen=True, slots=True)
 class VehicleConfig:
     """Geometry and limits of the skid-steer vehicle (THESIS.md §1)."""
@@ -89,7 +94,7 @@ class VehicleConfig:
     through a link gap in which the firmware reset (its encoder totals restart)."""
     footprint_length_m: float = _key(0.25, 0.05, 3.0)
     """Length of the vehicle's outline along body x (forward), m: the 25 cm body."""
-    footprint_width_m: float = _key(0.45, 0.05, 3.0)
+    footprint_width_m: float = _key(FOOTPRINT_WIDTH_M, 0.05, 3.0)
     """Width of the outline along body y (left), m: the track 2L plus a 0.05 m wheel."""
     footprint_offset_m: float = _key(0.0, -1.0, 1.0)
     """How far the outline's centre lies ahead of the drive-axle midpoint (the pose), m."""
@@ -99,7 +104,12 @@ class VehicleConfig:
 class RangersConfig:
     """Where the three HC-SR04s sit on the body and what they see (body frame: x forward, y
     left of the drive-axle midpoint; yaw CCW from forward). The guarded navigator's map and
-    governor read them; the emulator's ``[sensors.rangers]`` table has the same numbers."""
+    governor read them; the emulator's ``[sensors.ranger]`` table has the same numbers.
+
+    ``side = true``: the vehicle also carries the optional side ranger pair (``side_left``,
+    ``side_right``, looking straight out of the flanks), its firmware speaks the side ranger
+    message set (protocol/SPEC.md: R before every S) and the guarded navigator maps their
+    readings too."""
 
     left_x_m: float = _key(0.125, -1.0, 1.0)
     """Left ranger, ahead of the drive-axle midpoint, m."""
@@ -124,7 +134,22 @@ class RangersConfig:
     max_range_m: float = _key(4.0, 0.1, 10.0)
     """Farthest echo; beyond it a ranger reads "no echo", m."""
     ping_interval_s: float = _key(0.030, 0.029, 1.0)
-    """Time between two successive pings (the firmware fires left, front, right in turn), s."""
+    """Time between two successive pings (the firmware fires left, front, right in turn, then
+    side_left, side_right with the side rangers), s."""
+    side: bool = _key(False)
+    """The optional side ranger pair is fitted (and the firmware built with it)."""
+    side_left_x_m: float = _key(0.0, -1.0, 1.0)
+    """Left side ranger, ahead of the drive-axle midpoint, m (default: on the axle)."""
+    side_left_y_m: float = _key(FOOTPRINT_WIDTH_M / 2.0, -1.0, 1.0)
+    """Left side ranger, left of the centre line, m (default: the ch. 3 footprint's flank)."""
+    side_left_yaw_deg: float = _key(90.0, -180.0, 180.0)
+    """Left side ranger's axis, degrees CCW from forward (default: straight out to the left)."""
+    side_right_x_m: float = _key(0.0, -1.0, 1.0)
+    """Right side ranger, ahead of the drive-axle midpoint, m."""
+    side_right_y_m: float = _key(-FOOTPRINT_WIDTH_M / 2.0, -1.0, 1.0)
+    """Right side ranger, left of the centre line (negative: right of it), m."""
+    side_right_yaw_deg: float = _key(-90.0, -180.0, 180.0)
+    """Right side ranger's axis, degrees CCW from forward (default: straight out to the right)."""
 
 
 @dataclasses.dataclass(frozen=True, slots=True)

@@ -42,6 +42,7 @@ from pi_controller.control.core import ControlCore
 from pi_controller.errors import UGVError
 from pi_controller.estimation.estimator import Pose
 from pi_controller.link.serial_link import Link
+from pi_controller.link.session import message_set
 from pi_controller.logs.fieldlog import FieldLog, LogContents, MemoryLog
 from pi_controller.version import package_version
 from ugv.outcome import summarise_run
@@ -195,7 +196,8 @@ def run_inprocess(scenario: Scenario, *, navigator: str = "guarded", rulebase: s
     core = ControlCore.from_config(config, list(scenario.waypoints),
                                    Pose(start.x, start.y, start.theta))
     port = RigPort(rig, horizon_s=scenario.time_limit_s + HORIZON_SLACK_S)
-    link = Link(config.link, log, version=package_version(), clock=port.clock, opener=port.open)
+    link = Link(config.link, log, version=package_version(), clock=port.clock, opener=port.open,
+                messages=message_set(config.rangers))
     controller = Controller(config, core, link, log, clock=port.clock)
     port.on_horizon = controller.stop
     try:

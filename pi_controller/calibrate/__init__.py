@@ -24,6 +24,7 @@ from pi_controller.cli.doctor import INSTALLED_CONFIG
 from pi_controller.config import Config, load_config
 from pi_controller.errors import UGVError
 from pi_controller.link.serial_link import Link, messages
+from pi_controller.link.session import message_set
 from pi_controller.version import package_version
 from protocol import Stop
 
@@ -75,7 +76,7 @@ def main(argv: list[str]) -> int:
     args = build_parser().parse_args(argv)
     path = Path(args.config)
     config = _config(path, args.port)
-    link = Link(config.link, version=package_version())
+    link = Link(config.link, version=package_version(), messages=message_set(config.rangers))
     link.open()
     try:
         connected, pending = link.handshake()

@@ -20,6 +20,7 @@ from pi_controller.config import Config, ConfigError, load_config
 from pi_controller.control.preflight import log_dir_problem, rulebase_problem
 from pi_controller.errors import PortBusyError, UGVError
 from pi_controller.link.serial_link import Link
+from pi_controller.link.session import message_set
 from pi_controller.platform.gpio import BACKEND_ENV
 from pi_controller.version import package_version
 
@@ -115,7 +116,7 @@ def is_terminal(path: str) -> bool:
 
 def check_firmware(config: Config) -> Check:
     """The firmware says hello with our protocol version and message set."""
-    link = Link(config.link, version=package_version())
+    link = Link(config.link, version=package_version(), messages=message_set(config.rangers))
     try:
         link.open()
         connected, _ = link.handshake()

@@ -6,7 +6,7 @@ import time
 from typing import TextIO
 
 from pi_controller.link.transport import DEFAULT_BAUD, open_port
-from protocol import StreamDecoder, types_sent_by
+from protocol import BASE, WITH_SIDE_RANGERS, MessageSet, StreamDecoder
 from protocol.messages import Sender
 from protocol.vectors import describe
 
@@ -20,6 +20,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="stop after this many lines (0: run until interrupted)")
     parser.add_argument("--duration", type=float, default=0.0,
                         help="stop after this many seconds (0: no limit)")
+    parser.add_argument("--side-rangers", action="store_true",
+                        help="the firmware has the side ranger pair (message set 85D8: R lines)")
     return parser
 
 
@@ -28,9 +30,11 @@ def printable(line: bytes) -> str:
     return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02X}" for b in line)
 
 
-def monitor(port, out: TextIO, raw: bool, count: int, duration_s: float) -> StreamDecoder:
-    """Read ``port`` until ``count`` lines or ``duration_s`` seconds; print as it goes."""
-    reader = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+def monitor(port, out: TextIO, raw: bool, count: int, duration_s: float,
+            messages: MessageSet = BASE) -> StreamDecoder:
+    """Read ``port`` until ``count`` lines or ``duration_s`` seconds, decoding in
+    ``messages``; print as it goes."""
+    reader = StreamDecoder(accept=messages.types_sent_by(Sender.FIRMWARE), messages=messages)
     start = time.monotonic()
     bad = 0
     while (not count or reader.lines < count) and \
@@ -61,7 +65,8 @@ def main(argv: list[str]) -> int:
     with open_port(args.port, args.baud) as port:
         print(f"monitoring {args.port} at {args.baud} baud", file=sys.stderr, flush=True)
         try:
-            reader = monitor(port, sys.stdout, args.raw, args.count, args.duration)
+            reader = monitor(port, sys.stdout, args.raw, args.count, args.duration,
+                             WITH_SIDE_RANGERS if args.side_rangers else BASE)
         except KeyboardInterrupt:
             return 0
     print(summary(reader), file=sys.stderr)

@@ -32,7 +32,7 @@ from pi_controller.link.session import (
     Received,
 )
 from pi_controller.logs.fieldlog import FieldLog
-from protocol import Event, SensorFrame, Stop
+from protocol import Event, SensorFrame, SideRanges, Stop
 
 EXIT_REACHED, EXIT_ERROR, EXIT_GAVE_UP, EXIT_STOPPED = 0, 1, 2, 3
 
@@ -124,7 +124,7 @@ class Controller:
         """Act on one event of the link session; the cycle when it was a sensor frame."""
         if isinstance(item, Received):
             if isinstance(item.message, SensorFrame):
-                return self._cycle(item.message)
+                return self._cycle(item.message, item.side)
             if isinstance(item.message, Event):
                 self.log.event("firmware_event", code=item.message.code,
                                value=item.message.value)
@@ -139,12 +139,12 @@ class Controller:
             self.supervisor.link_up()
         return None
 
-    def _cycle(self, frame: SensorFrame) -> Cycle:
+    def _cycle(self, frame: SensorFrame, side: SideRanges | None) -> Cycle:
         started = time.perf_counter()
         received = self.clock()
         if self.heading_source is not None:
             frame = with_heading(frame, self.heading_source())
-        cycle = self.core.on_frame(frame)
+        cycle = self.core.on_frame(frame, side)
         self.link.send(Stop(0) if self.supervisor.hold_stop() else cycle.command(0))
         compute_us = (time.perf_counter() - started) * 1e6
         record = cycle.record()
@@ -194,8 +194,10 @@ class Controller:
         return []
 
     def _outcome(self, status: str) -> RunOutcome:
-        reader = self.link.session.reader
+        session = self.link.session
+        reader = session.reader
+        side = {} if session.pairing is None else {"side": session.pairing.counters()}
         self.log.event("link_counters", bad_lines=reader.bad_lines,
-                       counters=dict(reader.counters))
+                       counters=dict(reader.counters), **side)
         self.supervisor.finished(status)
         return RunOutcome(status, self.cycles, self.reconnects, self.last)

@@ -19,7 +19,7 @@ from pi_controller.control.policy import Decision, Policy, Ranges
 from pi_controller.estimation.estimator import Pose, PoseEstimator
 from pi_controller.link.session import FRAME_PERIOD_S
 from pi_controller.logs.fieldlog import FLOAT_DECIMALS
-from protocol import Motor, SensorFrame, Status
+from protocol import Motor, SensorFrame, SideRanges, Status
 
 _UINT32 = 2**32
 _FRAME_FIELDS = tuple(field.name for field in dataclasses.fields(SensorFrame))
@@ -35,6 +35,9 @@ class Cycle:
     s1_us: int
     s2_us: int
     t_s: float  # controller time, s since the first frame (continuous across resets)
+    side_mm: tuple[int | None, int | None] | None = None
+    """(side_left, side_right) readings of the frame, mm (None: no echo, or its R did not
+    arrive); None on a vehicle without the side rangers."""
 
     def command(self, seq: int) -> Motor:
         """The motor command answering this cycle's frame, with the link's ``seq``."""
@@ -43,7 +46,10 @@ class Cycle:
     def record(self) -> dict:
         """The field-log record of this cycle (without compute time and latency)."""
         frame = self.frame  # its fields are ints and None: no deep copy needed (asdict's)
-        return {"t": self.t_s, "frame": {name: getattr(frame, name) for name in _FRAME_FIELDS},
+        fields = {name: getattr(frame, name) for name in _FRAME_FIELDS}
+        if self.side_mm is not None:
+            fields["side_left_mm"], fields["side_right_mm"] = self.side_mm
+        return {"t": self.t_s, "frame": fields,
                 "pose": {"x": self.pose.x_m, "y": self.pose.y_m, "theta": self.pose.theta_rad,
                          "v": self.pose.v_mps, "compass_ok": self.pose.compass_ok},
                 **self.decision.record(), "pulses": [self.s1_us, self.s2_us]}
@@ -58,11 +64,21 @@ def with_heading(frame: SensorFrame, heading_decideg: int | None) -> SensorFrame
     return dataclasses.replace(frame, heading_decideg=heading_decideg, flags=flags)
 
 
-def ranges_of(frame: SensorFrame) -> Ranges:
-    """The frame's three ranger readings in metres (None: no echo)."""
-    left, front, right = (None if mm is None else mm / 1000.0
-                          for mm in (frame.left_mm, frame.front_mm, frame.right_mm))
-    return Ranges(left, front, right)
+def _metres(mm: int | None) -> float | None:
+    return None if mm is None else mm / 1000.0
+
+
+def ranges_of(frame: SensorFrame,
+              side_mm: tuple[int | None, int | None] = (None, None)) -> Ranges:
+    """The frame's ranger readings in metres (None: no echo): its three, and the side pair's
+    ``side_mm`` (mm, from the R paired with it)."""
+    return Ranges(_metres(frame.left_mm), _metres(frame.front_mm), _metres(frame.right_mm),
+                  _metres(side_mm[0]), _metres(side_mm[1]))
+
+
+def side_readings(side: SideRanges | None) -> tuple[int | None, int | None]:
+    """(side_left, side_right) of an R, mm; (None, None) for a frame that came without."""
+    return (None, None) if side is None else (side.side_left_mm, side.side_right_mm)
 
 
 class ControlCore:
@@ -103,14 +119,16 @@ class ControlCore:
             self.estimator.coast(coast_s, self.config.vehicle.coast_time_constant_s)
             self.t_s += coast_s
 
-    def on_frame(self, frame: SensorFrame) -> Cycle:
-        """Decide the command answering ``frame``."""
+    def on_frame(self, frame: SensorFrame, side: SideRanges | None = None) -> Cycle:
+        """Decide the command answering ``frame``; ``side``: the side ranger readings paired
+        with it (with ``rangers.side`` on; None: none arrived)."""
         if self._last_t_ms is not None:
             self.t_s += ((frame.t_ms - self._last_t_ms) % _UINT32) / 1000.0
         elif self.estimator.pose.t_ms is not None:
             self.t_s += FRAME_PERIOD_S
         self._last_t_ms = frame.t_ms
         pose = self.estimator.update(frame)
-        decision = self.policy.step(self.t_s, pose, ranges_of(frame))
+        side_mm = side_readings(side) if self.config.rangers.side else None
+        decision = self.policy.step(self.t_s, pose, ranges_of(frame, side_mm or (None, None)))
         s1, s2 = self.mapper.to_pulses(decision.wr_radps, decision.wl_radps)
-        return Cycle(frame, pose, decision, s1, s2, self.t_s)
+        return Cycle(frame, pose, decision, s1, s2, self.t_s, side_mm)

@@ -1,10 +1,10 @@
 """The one interface anything that drives the vehicle implements: navigators and trackers.
 
 :class:`~pi_controller.control.core.ControlCore` calls :meth:`Policy.step` once per sensor
-frame with the controller time, the pose estimate (world frame) and the three ranger readings (body
-frame), and turns the returned :class:`Decision` into Sabertooth pulses at the edge. Wheel
-speeds are rad/s, forward positive, end to end: a policy whose rule base speaks µs converts
-once, inside itself.
+frame with the controller time, the pose estimate (world frame) and the ranger readings (body
+frame: the three forward rangers, and the optional side pair), and turns the returned
+:class:`Decision` into Sabertooth pulses at the edge. Wheel speeds are rad/s, forward
+positive, end to end: a policy whose rule base speaks µs converts once, inside itself.
 """
 
 from __future__ import annotations
@@ -52,14 +52,19 @@ DRIVING_MODES = frozenset(mode for mode in Mode if mode.driving)
 @dataclass(frozen=True, slots=True)
 class Ranges:
     """One frame's ranger readings, metres from each ranger along its axis (body frame);
-    ``None`` is "no echo" (nothing within :data:`RANGER_MAX_M`)."""
+    ``None`` is "no echo" (nothing within :data:`RANGER_MAX_M`). ``side_left_m`` and
+    ``side_right_m`` are the optional side pair's (±90°; None on a vehicle without them, and
+    for a frame whose side readings did not arrive); the thesis' navigators read only the
+    forward three."""
 
     left_m: float | None
     front_m: float | None
     right_m: float | None
+    side_left_m: float | None = None
+    side_right_m: float | None = None
 
     def or_max(self, max_m: float = RANGER_MAX_M) -> tuple[float, float, float]:
-        """(left, front, right) with "no echo" read as ``max_m``, metres."""
+        """(left, front, right), the forward three, with "no echo" read as ``max_m``, metres."""
         left, front, right = (max_m if r is None else r
                               for r in (self.left_m, self.front_m, self.right_m))
         return left, front, right

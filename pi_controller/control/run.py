@@ -17,6 +17,7 @@ from pi_controller.control.preflight import require_log_dir, rulebase_problem
 from pi_controller.errors import UGVError
 from pi_controller.estimation.estimator import Pose
 from pi_controller.link.serial_link import Link
+from pi_controller.link.session import message_set
 from pi_controller.logs.fieldlog import FieldLog
 from pi_controller.platform.pi_compass import open_compass
 from pi_controller.tracking.controllers import CONTROLLERS
@@ -161,7 +162,8 @@ def main(argv: list[str]) -> int:
     header = {"config": core.config.to_dict(), "versions": {"ugv": package_version()},
               "waypoints": waypoints, "start": [start.x_m, start.y_m, start.theta_rad]}
     with FieldLog.create(config.log.dir, header, max_bytes=config.log.max_bytes) as log:
-        link = Link(config.link, log, version=package_version())
+        link = Link(config.link, log, version=package_version(),
+                    messages=message_set(config.rangers))
         compass = open_compass() if config.estimator.compass == "pi-i2c" else None
         controller = Controller(config, core, link, log,
                                 progress=None if args.quiet else Progress(),

@@ -24,6 +24,8 @@ from pi_controller.config import Config
 
 RANGER_ORDER = ("left", "front", "right")
 """The rangers in the order the firmware fires them."""
+SIDE_RANGER_ORDER = ("side_left", "side_right")
+"""The optional side pair (``rangers.side``), fired after the three in this order."""
 WHEEL_TIME_CONSTANT_S = 0.55
 """The gear motors' answer to a command step, as a first-order lag, s (hil_emulator/motor.py:
 the vehicle's mechanical time constant); the acceleration cap is the top speed over it."""
@@ -48,7 +50,8 @@ class VehicleGeometry:
 
     The footprint is a rectangle ``footprint_length_m`` × ``footprint_width_m`` whose centre
     lies ``footprint_offset_m`` ahead of the axle midpoint. ``rangers`` are in the order the
-    firmware fires them (left, front, right), one every ``ping_period_s``.
+    firmware fires them (left, front, right, then side_left, side_right when the side pair is
+    fitted), one every ``ping_period_s``.
     """
 
     footprint_length_m: float
@@ -99,14 +102,16 @@ class VehicleGeometry:
 
 def geometry_from_config(config: Config) -> VehicleGeometry:
     """The geometry of the configured vehicle: ``vehicle.*`` (wheels, half-track, top speed,
-    footprint) and ``rangers.*`` (mounts, cone, range, ping period). `ugv sim` fills both from
-    the scenario's vehicle, so the emulator's profile is the one source of the numbers."""
+    footprint) and ``rangers.*`` (mounts, cone, range, ping period; the side pair's mounts
+    too with ``rangers.side``). `ugv sim` fills both from the scenario's vehicle, so the
+    emulator's profile is the one source of the numbers."""
     veh, rg = config.vehicle, config.rangers
     half_cone = math.radians(rg.cone_deg / 2.0)
+    names = RANGER_ORDER + (SIDE_RANGER_ORDER if rg.side else ())
     rangers = tuple(
         RangerMount(name, getattr(rg, f"{name}_x_m"), getattr(rg, f"{name}_y_m"),
                     math.radians(getattr(rg, f"{name}_yaw_deg")), half_cone, rg.max_range_m)
-        for name in RANGER_ORDER)
+        for name in names)
     return VehicleGeometry(
         footprint_length_m=veh.footprint_length_m, footprint_width_m=veh.footprint_width_m,
         footprint_offset_m=veh.footprint_offset_m, rangers=rangers,

@@ -18,7 +18,7 @@ from pi_controller.errors import PortError
 from pi_controller.link.session import Connected, Item, LineIn, LinkSession, Received, Transmit
 from pi_controller.link.transport import classify, open_port
 from pi_controller.logs.fieldlog import FieldLog
-from protocol import Message
+from protocol import BASE, Message, MessageSet
 
 HANDSHAKE_POLL_S = 0.05
 """Longest read while waiting for the hello, s: how late a due host hello can go out."""
@@ -29,14 +29,17 @@ class Link:
 
     def __init__(self, config: LinkConfig, log: FieldLog | None = None, version: str = "0",
                  clock: Callable[[], float] = time.monotonic,
-                 opener: Callable[[], serial.SerialBase] | None = None) -> None:
+                 opener: Callable[[], serial.SerialBase] | None = None,
+                 messages: MessageSet = BASE) -> None:
         """``opener`` opens the port (default: ``config.port`` at ``config.baud`` through
-        :func:`~pi_controller.link.transport.open_port`); ``clock`` is the host's, seconds."""
+        :func:`~pi_controller.link.transport.open_port`); ``clock`` is the host's, seconds;
+        ``messages`` the message set spoken
+        (:func:`~pi_controller.link.session.message_set` of the config)."""
         self.config = config
         self.opener = opener or (lambda: open_port(config.port, config.baud, timeout_s=0.0))
         self.log = log
         self.clock = clock
-        self.session = LinkSession(config, version)
+        self.session = LinkSession(config, version, messages)
         self.port: serial.SerialBase | None = None
 
     def open(self) -> None:

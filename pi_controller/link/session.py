@@ -21,6 +21,10 @@ write), and the events the controller acts on. It holds, for one serial link:
   last frame (``coast_s``). A reconnect without a reset coasts 0 s: the vehicle is taken to
   be at rest.
 
+The session speaks one message set (:func:`message_set`: the base set, or the side ranger
+set when ``rangers.side`` is on); with the side rangers it pairs each R with the frame it
+belongs to (:mod:`~pi_controller.link.side_pairing`) and hands the frame on with it.
+
 The serial :class:`~pi_controller.link.serial_link.Link` runs it over a port, `ugv log replay`
 over a recorded log.
 """
@@ -29,21 +33,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pi_controller.config import LinkConfig
+from pi_controller.config import LinkConfig, RangersConfig
 from pi_controller.errors import UGVError
+from pi_controller.link.side_pairing import SidePairing
 from protocol import (
-    MESSAGE_SET_HASH,
+    BASE,
     PROTOCOL_VERSION,
+    WITH_SIDE_RANGERS,
     Hello,
     HostHello,
     Message,
+    MessageSet,
     SensorFrame,
+    SideRanges,
     Stop,
     StreamDecoder,
-    encode,
-    types_sent_by,
+    codec_for,
 )
-from protocol.messages import SEQ_MODULO, Sender
+from protocol.messages import MESSAGE_SETS, SEQ_MODULO, Sender
 
 FRAME_PERIOD_S = 0.020
 """The firmware sends a sensor frame every this many seconds (protocol/SPEC.md §5)."""
@@ -83,9 +90,11 @@ class Connected:
 
 @dataclass(frozen=True, slots=True)
 class Received:
-    """A message from the firmware after the handshake (a sensor frame, an event, ...)."""
+    """A message from the firmware after the handshake (a sensor frame, an event, ...);
+    ``side``: a sensor frame's side ranger readings (the R paired with it), None without."""
 
     message: Message
+    side: SideRanges | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,13 +121,26 @@ class LinkFresh:
 Item = LineIn | Transmit | Connected | Received | FirmwareReset | LinkStale | LinkFresh
 
 
+def message_set(rangers: RangersConfig) -> MessageSet:
+    """The message set the configured vehicle's firmware speaks: with the side ranger pair
+    (``rangers.side``) or the base set."""
+    return WITH_SIDE_RANGERS if rangers.side else BASE
+
+
 class LinkSession:
     """The rules of one serial link, fed bytes and times (seconds on the host's clock)."""
 
-    def __init__(self, config: LinkConfig, version: str = "0") -> None:
+    def __init__(self, config: LinkConfig, version: str = "0",
+                 messages: MessageSet = BASE) -> None:
+        """``messages``: the message set spoken (:func:`message_set` of the config)."""
         self.config = config
         self.version = version
-        self.reader = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+        self.messages = messages
+        self._encode = codec_for(messages).encode
+        self.reader = StreamDecoder(accept=messages.types_sent_by(Sender.FIRMWARE),
+                                    messages=messages)
+        self.pairing = SidePairing() if SideRanges in messages.by_class else None
+        """The side readings' pairing with their frames (None: no side rangers)."""
         self.hello: Hello | None = None
         self.connected = False
         self._seq = 0
@@ -134,6 +156,8 @@ class LinkSession:
         self.connected = False
         self._seq = 0
         self._early_frames = 0
+        if self.pairing is not None:
+            self.pairing.restart()
         self._deadline_s = t_s + self.config.handshake_timeout_s
         self._next_ask_s = t_s + self.config.hello_retry_s
 
@@ -143,7 +167,8 @@ class LinkSession:
 
     def send(self, msg: Message) -> bytes:
         """``msg`` encoded with the link's next sequence number (its own ``seq`` is replaced)."""
-        line = encode(type(msg)(self._seq, *(getattr(msg, name) for name in msg.__slots__[1:])))
+        line = self._encode(type(msg)(self._seq,
+                                      *(getattr(msg, name) for name in msg.__slots__[1:])))
         self._seq = (self._seq + 1) % SEQ_MODULO
         return line
 
@@ -161,13 +186,17 @@ class LinkSession:
                 reset = self._take_hello(msg)
                 if reset:
                     items.append(FirmwareReset(msg, t_s - self._last_frame_s))
+            elif isinstance(msg, SideRanges):
+                self.pairing.side(msg)  # only the side set decodes R: pairing exists
+            elif isinstance(msg, SensorFrame):
+                side = None if self.pairing is None else self.pairing.frame(msg)
+                items.append(Received(msg, side))
+                self._last_frame_s = self._stale_ref_s = t_s
+                if self._stale:
+                    self._stale = False
+                    items.append(LinkFresh())
             else:
                 items.append(Received(msg))
-                if isinstance(msg, SensorFrame):
-                    self._last_frame_s = self._stale_ref_s = t_s
-                    if self._stale:
-                        self._stale = False
-                        items.append(LinkFresh())
         return items
 
     def tick(self, t_s: float) -> list[Item]:
@@ -197,7 +226,9 @@ class LinkSession:
 
     def _before_hello(self, msg: Message, t_s: float) -> list[Item]:
         if isinstance(msg, Hello):
-            check_versions(msg)
+            check_versions(msg, self.messages)
+            if self.pairing is not None:
+                self.pairing.restart()
             reset = self._take_hello(msg)
             first = not self._ever_connected
             self._ever_connected = self.connected = True
@@ -222,13 +253,28 @@ class LinkSession:
 
     def _ask(self) -> Transmit:
         return Transmit(self.send(HostHello(0, HOST_NAME, self.version, PROTOCOL_VERSION,
-                                            MESSAGE_SET_HASH)))
+                                            self.messages.hash)))
 
 
-def check_versions(hello: Hello) -> None:
-    """Raise HandshakeError unless ``hello`` speaks our protocol version and message set."""
-    if hello.protocol != PROTOCOL_VERSION or hello.msgset != MESSAGE_SET_HASH:
+def check_versions(hello: Hello, messages: MessageSet = BASE) -> None:
+    """Raise HandshakeError unless ``hello`` speaks our protocol version and message set
+    ``messages``; a firmware of the other known set is told apart (which side has the side
+    rangers, and what to change)."""
+    if hello.protocol == PROTOCOL_VERSION and hello.msgset == messages.hash:
+        return
+    theirs = next((s for s in MESSAGE_SETS if s.hash == hello.msgset), None)
+    who = f"firmware {hello.firmware} {hello.version}"
+    if hello.protocol == PROTOCOL_VERSION and theirs is WITH_SIDE_RANGERS:
         raise HandshakeError(
-            f"firmware {hello.firmware} {hello.version} speaks protocol {hello.protocol} "
-            f"(message set {hello.msgset:04X}); this controller speaks {PROTOCOL_VERSION} "
-            f"({MESSAGE_SET_HASH:04X}): flash the matching firmware")
+            f"{who} has the side rangers (message set {hello.msgset:04X}); this controller "
+            f"has none ({messages.hash:04X}): set rangers.side = true in the config (and "
+            "the side_left_*/side_right_* mounts), or flash the three-ranger firmware")
+    if hello.protocol == PROTOCOL_VERSION and theirs is BASE:
+        raise HandshakeError(
+            f"{who} has no side rangers (message set {hello.msgset:04X}); this controller "
+            f"has them (rangers.side = true, {messages.hash:04X}): flash the firmware built "
+            "with the side rangers, or set rangers.side = false")
+    raise HandshakeError(
+        f"{who} speaks protocol {hello.protocol} (message set {hello.msgset:04X}); this "
+        f"controller speaks {PROTOCOL_VERSION} ({messages.hash:04X}): flash the matching "
+        "firmware")

@@ -40,6 +40,7 @@ from pi_controller.link.session import (
     LinkSession,
     Received,
     Transmit,
+    message_set,
 )
 from pi_controller.logs.fieldlog import FLOAT_DECIMALS, LogContents, plain, read_log
 from protocol import Motor, ProtocolError, SensorFrame, decode, encode
@@ -125,7 +126,7 @@ def replay(log: LogContents, path: Path) -> ReplayResult:
     """Replay a read log (``path`` names it in the result)."""
     core = core_from_header(log.header)
     pi_compass = core.config.estimator.compass == "pi-i2c"  # headings came from the Pi's bus
-    session = LinkSession(core.config.link)
+    session = LinkSession(core.config.link, messages=message_set(core.config.rangers))
     session.open(0.0)
     queue: deque[Item] = deque()  # the session's events, not yet taken by the core
     answer: bytes | None = None  # the last line sent since the previous cycle record
@@ -187,7 +188,7 @@ def _next_cycle(core: ControlCore, queue: deque[Item],
             frame = item.message
             if cycle_record is not None:
                 frame = with_heading(frame, cycle_record["frame"]["heading_decideg"])
-            return core.on_frame(frame)
+            return core.on_frame(frame, item.side)
     return None
 
 

@@ -13,9 +13,11 @@ from collections import Counter
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from pi_controller.config import RangersConfig
 from pi_controller.control.policy import DRIVING_MODES, FINAL_MODES
+from pi_controller.link.session import message_set
 from pi_controller.logs.fieldlog import LogContents, RawLine
-from protocol import Hello, Message, Sender, StreamDecoder, seq_distance, types_sent_by
+from protocol import BASE, Hello, Message, MessageSet, Sender, StreamDecoder, seq_distance
 from protocol.stream import CRLF, EMPTY, OK
 
 NAVIGATING_MODES = DRIVING_MODES
@@ -43,10 +45,18 @@ def statistics(values: Sequence[float]) -> dict[str, float | int | None]:
             "max": ordered[-1]}
 
 
-def decode_rx(raws: Iterable[RawLine]) -> tuple[list[tuple[RawLine, Message]], Counter[str]]:
-    """The received lines re-decoded as the link decoded them: (raw, message) for the valid
-    ones, in order, and the decoder's counters by outcome (``ok``, ``crc``, ``framing``, ...)."""
-    decoder = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+def logged_message_set(header: dict[str, Any]) -> MessageSet:
+    """The message set the logged run's link spoke: its config's ``rangers.side``."""
+    rangers = header.get("config", {}).get("rangers", {})
+    return message_set(RangersConfig(side=rangers.get("side", False) is True))
+
+
+def decode_rx(raws: Iterable[RawLine], messages: MessageSet = BASE
+              ) -> tuple[list[tuple[RawLine, Message]], Counter[str]]:
+    """The received lines re-decoded as the link decoded them (in ``messages``): (raw,
+    message) for the valid ones, in order, and the decoder's counters by outcome (``ok``,
+    ``crc``, ``framing``, ...)."""
+    decoder = StreamDecoder(accept=messages.types_sent_by(Sender.FIRMWARE), messages=messages)
     decoded = []
     for raw in raws:
         if raw.direction != "rx":
@@ -126,7 +136,7 @@ def summarise_log(log: LogContents) -> dict[str, Any]:
     cycles = log.cycles
     events = Counter(e["name"] for e in log.events)
     host_times = [r.t_host for r in log.raws if r.t_host is not None]
-    decoded, counters = decode_rx(log.raws)
+    decoded, counters = decode_rx(log.raws, logged_message_set(log.header))
     bad = {reason: n for reason, n in counters.items() if reason not in (OK, EMPTY, CRLF)}
     link_counters = [e for e in log.events if e["name"] == "link_counters"]
     finished = [e for e in log.events if e["name"] in FINAL_MODES]

@@ -5,7 +5,7 @@ import subprocess
 import sys
 import tty
 
-from protocol import Event, Motor, SensorFrame, encode
+from protocol import WITH_SIDE_RANGERS, Event, Motor, SensorFrame, SideRanges, codec_for, encode
 
 FRAME = SensorFrame(1, 1000, 850, None, 4000, 1234, -5, 7, 0x01)
 
@@ -71,3 +71,23 @@ def test_monitor_busy_port_says_so() -> None:
         os.close(slave)
     assert proc.returncode == 1
     assert proc.stderr.startswith(f"ugv: error: serial port {path} is busy")
+
+
+def test_monitor_with_side_rangers_shows_r_lines_and_without_counts_them() -> None:
+    side = codec_for(WITH_SIDE_RANGERS)
+    data = side.encode(SideRanges(0, 1000, 480, None)) + encode(FRAME)
+    outputs = []
+    for flags in (["--side-rangers"], []):
+        master, slave = os.openpty()
+        tty.setraw(master)
+        proc = start_monitor(os.ttyname(slave), "--count", "2", *flags)
+        os.write(master, data)
+        out, err = proc.communicate(timeout=20)
+        os.close(master)
+        os.close(slave)
+        assert proc.returncode == 0, err
+        outputs.append((out.splitlines()[0].split(maxsplit=1)[1], err.strip().splitlines()[-1]))
+    assert outputs[0] == ("R seq=0 t_ms=1000 side_left_mm=480 side_right_mm=-  [bad 0]",
+                          "lines 2, messages 2, bad 0")
+    assert outputs[1] == ("!! unknown_type: type 'R'  [bad 1]",
+                          "lines 2, messages 1, bad 1 (unknown_type 1)")
