@@ -13,7 +13,7 @@ from hil_emulator.firmware import FRAME_PERIOD_S
 from hil_emulator.pacing import LIVE_ANSWER_WAIT_S
 from hil_emulator.pty_port import DEFAULT_LINK
 from hil_emulator.realism import PROFILES
-from hil_emulator.scenario import ScenarioError, load_scenario, with_seed
+from hil_emulator.scenario import ScenarioError, load_scenario, with_seed, with_side_rangers
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,6 +31,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, help="override the scenario's seed")
     parser.add_argument("--profile", choices=PROFILES,
                         help="emulator realism profile (default: the scenario's, else ideal)")
+    parser.add_argument("--side-rangers", action="store_true",
+                        help="fit the side ranger pair (two more HC-SR04s looking out of the "
+                             "flanks; the firmware then speaks message set 85D8, an R before "
+                             "every S; default: the scenario's [sensors.ranger] side)")
     parser.add_argument("--baud", type=int, default=115200)
     parser.add_argument("--boot-delay", type=float, default=1.0, metavar="S",
                         help="seconds from port open to hello (the bootloader), default 1.0")
@@ -53,6 +57,8 @@ def main(argv: list[str]) -> int:
         scenario = load_scenario(args.scenario, profile=args.profile)
         if args.seed is not None:
             scenario = with_seed(scenario, args.seed)
+        if args.side_rangers:
+            scenario = with_side_rangers(scenario)
         faults = FaultPlan.parse(args.fault)
     except (ScenarioError, FaultError) as error:
         print(f"ugv: error: {error}", file=sys.stderr)

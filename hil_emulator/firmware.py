@@ -7,7 +7,9 @@ hello after the boot delay and on every V; a sensor frame every 20 ms, sampled a
 step it belongs to; M and X applied; the 250 ms failsafe (both channels idle, FAILSAFE flag,
 E,FAILSAFE events on both edges); pings; C commands (CAL, MAXRANGE, MEDIAN); bad lines counted,
 RX_ERROR set in the next frame and E,RXERR at most once a second. The rangers' maximum range,
-median filter and stuck-echo fault are the sketch's (hil_emulator/ranger_logic.py).
+median filter and stuck-echo fault are the sketch's (hil_emulator/ranger_logic.py). Built with
+the side ranger pair (``side_rangers``), it speaks the side message set (hello msgset 85D8)
+and sends the pair's readings as an R immediately before every S, with the same ``t_ms``.
 
 Three receive rules the C++ sketch keeps the same way (protocol/SPEC.md):
 
@@ -29,10 +31,11 @@ from hil_emulator.line_reader import STALE, FirmwareLineReader
 from hil_emulator.plant_port import PlantPort
 from hil_emulator.ranger_logic import COUNT as RANGER_COUNT
 from hil_emulator.ranger_logic import RangerLogic
-from hil_emulator.sensors import wrap_int32
+from hil_emulator.sensors import SIDE_RANGERS, wrap_int32
 from protocol import (
-    MESSAGE_SET_HASH,
+    BASE,
     PROTOCOL_VERSION,
+    WITH_SIDE_RANGERS,
     Command,
     Event,
     Hello,
@@ -41,10 +44,10 @@ from protocol import (
     Ping,
     Pong,
     SensorFrame,
+    SideRanges,
     Status,
     Stop,
-    encode,
-    types_sent_by,
+    codec_for,
 )
 from protocol.messages import PULSE_IDLE_US, SEQ_MODULO, Sender
 
@@ -75,8 +78,14 @@ class FirmwareCounters:
 class FirmwareModel:
     """The Arduino sketch as seen from the cable, driving the hardware behind ``port``."""
 
-    def __init__(self, port: PlantPort, boot_delay_s: float = 1.0, boot_count: int = 0) -> None:
+    def __init__(self, port: PlantPort, boot_delay_s: float = 1.0, boot_count: int = 0,
+                 side_rangers: bool = False) -> None:
+        """``side_rangers``: built with the side ranger pair (the port's pings 3 and 4)."""
         self.port = port
+        self.side_rangers = side_rangers
+        self.messages = WITH_SIDE_RANGERS if side_rangers else BASE
+        self._encode = codec_for(self.messages).encode
+        self._ranger_count = RANGER_COUNT + (len(SIDE_RANGERS) if side_rangers else 0)
         self.boot_delay_s = boot_delay_s
         self.boot_count = boot_count
         self.counters = FirmwareCounters()
@@ -97,7 +106,7 @@ class FirmwareModel:
         self._next_frame_s = float("inf")
         self._seq = 0
         self._epoch_s = t_s
-        self._reader = FirmwareLineReader(accept=types_sent_by(Sender.HOST))
+        self._reader = FirmwareLineReader(accept=self.messages.types_sent_by(Sender.HOST))
         self._discarded_reported = 0
         self._last_motor_seq: int | None = None  # None: the next M is accepted whatever its seq
         self.last_command_s = t_s
@@ -109,7 +118,7 @@ class FirmwareModel:
         self._next_rxerr_s = t_s
         self._enc_at_boot = self.port.encoder_totals()  # the totals start at 0
         self.port.take_echoes()  # pings before the reset belong to the previous run
-        self.rangers = RangerLogic()  # maximum range 4 m, filter off
+        self.rangers = RangerLogic(self._ranger_count)  # maximum range 4 m, filter off
 
     def power_off(self) -> None:
         """USB unplugged: the board stops, the Sabertooth sees no pulses and idles."""
@@ -154,7 +163,7 @@ class FirmwareModel:
             self.port.set_pulses(PULSE_IDLE_US, PULSE_IDLE_US)
             out.append(self._event("FAILSAFE", 1))
         if t_s >= self._next_frame_s:
-            out.append(self._frame(t_s))
+            out += self._frame(t_s)
             self._next_frame_s += FRAME_PERIOD_S
             out += self._report_rx_errors(t_s)
         return out
@@ -234,7 +243,8 @@ class FirmwareModel:
         for echo in self.port.take_echoes():
             self.rangers.finish(echo)
 
-    def _frame(self, t_s: float) -> bytes:
+    def _frame(self, t_s: float) -> list[bytes]:
+        """The frame's lines: its R (with the side rangers), then its S."""
         self._take_echoes()
         heading = self.port.heading_register()
         enc_left, enc_right = self.port.encoder_totals()
@@ -254,12 +264,18 @@ class FirmwareModel:
             flags |= _CALIBRATING
         self._rx_bad_in_frame = 0
         self.counters.frames += 1
+        t_ms = self._millis(t_s)
+        out = []
+        if self.side_rangers:
+            side_left_mm, side_right_mm = (self.rangers.reading_mm(i)
+                                           for i in range(RANGER_COUNT, self._ranger_count))
+            out.append(self._send(SideRanges(self._seq, t_ms, side_left_mm, side_right_mm)))
         self.last_frame_seq = self._seq
         left_mm, front_mm, right_mm = (self.rangers.reading_mm(i) for i in range(RANGER_COUNT))
-        return self._send(
+        out.append(self._send(
             SensorFrame(
                 self._seq,
-                self._millis(t_s),
+                t_ms,
                 left_mm,
                 front_mm,
                 right_mm,
@@ -268,7 +284,8 @@ class FirmwareModel:
                 wrap_int32(enc_right - self._enc_at_boot[1]),
                 flags,
             )
-        )
+        ))
+        return out
 
     def _report_rx_errors(self, t_s: float) -> list[bytes]:
         total = self._reader.bad_lines
@@ -285,7 +302,7 @@ class FirmwareModel:
                 FIRMWARE_NAME,
                 FIRMWARE_VERSION,
                 PROTOCOL_VERSION,
-                MESSAGE_SET_HASH,
+                self.messages.hash,
                 self.boot_count,
             )
         )
@@ -295,7 +312,7 @@ class FirmwareModel:
 
     def _send(self, msg) -> bytes:
         self._seq = (self._seq + 1) % SEQ_MODULO
-        return encode(msg)
+        return self._encode(msg)
 
     def _millis(self, t_s: float) -> int:
         return round((t_s - self._epoch_s) * 1000.0) % 2**32

@@ -31,9 +31,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --firmware: the board the ELF is built for (default uno)")
 
 
+def check_rangers(side_rangers: bool) -> None:
+    """Raise FirmwareLoopError for the side ranger pair: the harness feeds the sketch's three
+    rangers only."""
+    if side_rangers:
+        raise FirmwareLoopError("the side rangers do not run with --firmware: the harness "
+                                "feeds the sketch's three rangers only (leave out "
+                                "--side-rangers, or the scenario's [sensors.ranger] side)")
+
+
 def run(args: argparse.Namespace, scenario: Scenario, faults: FaultPlan) -> int:
     """`ugv emulate` with ``--firmware``: run until stopped or ``--until``; 0 when it ran."""
     try:
+        check_rangers(scenario.sensors.ranger.side)
         loop = FirmwareLoop(scenario, Path(args.firmware), board=args.board, speed=args.speed,
                             link=args.link, faults=faults, trace_path=args.trace,
                             until_s=args.until)

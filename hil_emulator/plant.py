@@ -96,7 +96,7 @@ class Plant:
         self.rangers = Rangers(sc.sensors.ranger, _rng(sc.seed, 1), real.sonar, _rng(sc.seed, 3))
         self.compass = Compass(sc.sensors.compass, _rng(sc.seed, 2))
         self.encoders = Encoders(sc.sensors.encoder)
-        self.faults = SensorFaults()
+        self.faults = SensorFaults(self.rangers.names)
         self.sensors_enabled = sensors_enabled
         self.pulses_us = (0, 0)
         """Last pulse widths given to :meth:`set_pulses` (0 = none yet)."""

@@ -19,6 +19,7 @@ from collections import deque
 from hil_emulator.plant_port import MM_PER_ECHO_US, Echo
 
 COUNT = 3
+"""The forward rangers; a firmware built with the side pair keeps five."""
 MIN_MM = 20
 MAX_MM = 4000
 MAX_RANGE_LO_MM = 200
@@ -35,13 +36,14 @@ def median_of_3(history: deque[int | None]) -> int | None:
 
 
 class RangerLogic:
-    """Max range, median-of-3 and the stuck-echo fault of the three rangers."""
+    """Max range, median-of-3 and the stuck-echo fault of ``count`` rangers (three, or five
+    with the side pair), indexed in firing order."""
 
-    def __init__(self) -> None:
+    def __init__(self, count: int = COUNT) -> None:
         self.max_range_mm = MAX_MM
         self.median = False
-        self._history: list[deque[int | None]] = [deque(maxlen=3) for _ in range(COUNT)]
-        self._fault = [False] * COUNT
+        self._history: list[deque[int | None]] = [deque(maxlen=3) for _ in range(count)]
+        self._fault = [False] * count
 
     def set_max_range_mm(self, mm: int) -> bool:
         """False (and no change) outside MAX_RANGE_LO_MM..MAX_MM."""

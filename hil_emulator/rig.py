@@ -129,7 +129,8 @@ class Rig:
         self.faults = faults or FaultPlan()
         self.baud = baud
         self.plant = Plant(scenario)
-        self.firmware = FirmwareModel(self.plant, boot_delay_s=boot_delay_s)
+        self.firmware = FirmwareModel(self.plant, boot_delay_s=boot_delay_s,
+                                      side_rangers=scenario.sensors.ranger.side)
         self.tx = Wire(baud, self.faults.tx, seed=scenario.seed * 2 + 1)
         """Firmware → host."""
         self.rx = Wire(baud, self.faults.rx, seed=scenario.seed * 2 + 2)

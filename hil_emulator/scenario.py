@@ -8,7 +8,9 @@ The format is documented in ``hil_emulator/SCENARIOS.md``; shipped files live in
 problem (unknown key, wrong type, out of range, missing, bad TOML, geometry conflict).
 The realism profile (``profile = "ideal"|"field"``, default ideal; hil_emulator/realism.py) is
 the base the ``[realism]`` and ``[sabertooth]`` overrides apply to; ``load_scenario(...,
-profile=...)`` replaces the file's choice (the command lines' ``--profile``).
+profile=...)`` replaces the file's choice (the command lines' ``--profile``). The side
+ranger pair's mounts default to the flanks of the scenario's vehicle (``[sensors.ranger]
+side = true`` fits it; :func:`with_side_rangers` is the command lines' ``--side-rangers``).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from hil_emulator.realism import (
     profile_sabertooth,
 )
 from hil_emulator.sabertooth import SabertoothParams
-from hil_emulator.sensors import SensorParams
+from hil_emulator.sensors import RangerMounts, RangerParams, SensorParams, side_mounts
 from hil_emulator.vehicle import DEFAULT_VEHICLE_PROFILE, VEHICLE_PROFILES, VehicleParams
 from hil_emulator.world import (
     Bounds,
@@ -331,8 +333,8 @@ def parse_scenario(doc: Mapping[str, Any], file: str, profile: str | None = None
         x0, y0, x1, y1 = ob.shape.extent()
         if x0 < lo[0] or y0 < lo[1] or x1 > hi[0] or y1 > hi[1]:
             raise rd.fail(f"obstacles[{i}]", "extends outside the bounds")
-    sensors = _params(rd, doc, "sensors", SensorParams)
     vehicle_profile, vehicle = _vehicle(rd, doc)
+    sensors = _params(rd, doc, "sensors", SensorParams, vehicle_sensors(vehicle))
     scenario = Scenario(
         name=rd.string(doc, "name", Path(file).stem),
         description=rd.string(doc, "description", ""),
@@ -356,6 +358,22 @@ def parse_scenario(doc: Mapping[str, Any], file: str, profile: str | None = None
     )
     _check_start_free(rd, scenario)
     return scenario
+
+
+def vehicle_sensors(vehicle: VehicleParams) -> SensorParams:
+    """The sensor defaults on ``vehicle``: the side pair's mounts on its footprint's flanks
+    (:func:`~hil_emulator.sensors.side_mounts`), everything else the models' defaults."""
+    left, right = side_mounts(vehicle.footprint_width_m)
+    return SensorParams(ranger=RangerParams(mounts=RangerMounts(side_left=left,
+                                                                side_right=right)))
+
+
+def with_side_rangers(scenario: Scenario) -> Scenario:
+    """``scenario`` with the side ranger pair fitted (``--side-rangers``), at the mounts the
+    scenario gives them (by default its vehicle's flanks)."""
+    sensors = scenario.sensors
+    ranger = dataclasses.replace(sensors.ranger, side=True)
+    return dataclasses.replace(scenario, sensors=dataclasses.replace(sensors, ranger=ranger))
 
 
 def seed_problem(seed: Any) -> str | None:

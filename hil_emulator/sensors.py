@@ -1,4 +1,5 @@
-"""Sensor models: three HC-SR04 rangers, the CMPS03 compass and two wheel encoders.
+"""Sensor models: three HC-SR04 rangers (five with the optional side pair), the CMPS03
+compass and two wheel encoders.
 
 Each model turns a true value (from the world and the vehicle) into what the real part would
 report, with noise, quantisation and failure modes drawn from its own seeded
@@ -15,7 +16,11 @@ HC-SR04 rangers (:class:`RangerParams`, :class:`Rangers`)
     rangers fire one at a time in mounting order (left, front, right, left, …), one every
     ``ping_interval_ms`` (default 30, at least 29 as in the firmware, so an echo from 4 m —
     23.5 ms — has died down); each holds its latest reading until its next ping, and reads
-    ``None`` before its first. Each ping also leaves an :class:`~hil_emulator.plant_port.Echo`
+    ``None`` before its first. With ``side = true`` two more rangers, ``side_left`` and
+    ``side_right``, look straight out of the flanks (default mounts: on the drive axle at the
+    footprint's edges, from the vehicle profile; hil_emulator/scenario.py) and fire after the
+    three: left, front, right, side_left, side_right, so each ranger pings every 150 ms
+    instead of 90 ms. Each ping also leaves an :class:`~hil_emulator.plant_port.Echo`
     for the firmware: the echo pulse width (reading / 0.17 mm/µs; 38 ms for no echo) or the
     line held high. The part only turns truth into echo times: the maximum range the firmware
     waits for, its median filter and its RANGER_FAULT live in the firmware model
@@ -55,6 +60,9 @@ from hil_emulator.sonar import Acoustics, SonarParams
 from hil_emulator.world import World
 
 RANGERS = ("left", "front", "right")
+"""The three forward rangers, in firing order."""
+SIDE_RANGERS = ("side_left", "side_right")
+"""The optional side pair, fired after the three in this order."""
 ENCODERS = ("left", "right")
 ECHO_BACKLOG = 64
 """Pings kept for the firmware to take; older ones are forgotten (it reads the last three)."""
@@ -77,13 +85,27 @@ class Mount:
         check(self)
 
 
+def side_mounts(footprint_width_m: float) -> tuple[Mount, Mount]:
+    """The side pair's default mounts on a body ``footprint_width_m`` wide (m): on the drive
+    axle (x = 0), at the footprint's left and right edges, looking straight out (±90°)."""
+    half = footprint_width_m / 2.0
+    return Mount(0.0, half, 90.0), Mount(0.0, -half, -90.0)
+
+
+_CH3_SIDE_LEFT, _CH3_SIDE_RIGHT = side_mounts(0.45)  # the ch3 profile's footprint width
+
+
 @dataclass(frozen=True)
 class RangerMounts:
-    """Where the three rangers sit: at the front edge of the body, sides looking 45° out."""
+    """Where the rangers sit: the three at the front edge of the body, the outer two looking
+    45° out; the optional side pair (used only with ``side = true``) on the flanks, looking
+    90° out (defaults for the ch3 footprint; a scenario's come from its vehicle profile)."""
 
     left: Mount = field(default_factory=lambda: Mount(0.125, 0.10, 45.0))
     front: Mount = field(default_factory=lambda: Mount(0.125, 0.0, 0.0))
     right: Mount = field(default_factory=lambda: Mount(0.125, -0.10, -45.0))
+    side_left: Mount = field(default_factory=lambda: _CH3_SIDE_LEFT)
+    side_right: Mount = field(default_factory=lambda: _CH3_SIDE_RIGHT)
 
 
 @dataclass(frozen=True)
@@ -96,7 +118,13 @@ class RangerParams:
     noise_sd_mm: float = param(3.0, 0.0, 200.0, "mm", "standard deviation of range noise")
     dropout_prob: float = param(0.0, 0.0, 1.0, "", "probability a ping returns no echo")
     ping_interval_ms: float = param(30.0, 29.0, 1000.0, "ms", "time between successive pings")
+    side: bool = param(False, doc="the side ranger pair (side_left, side_right) is fitted")
     mounts: RangerMounts = field(default_factory=RangerMounts)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The fitted rangers in firing order."""
+        return RANGERS + SIDE_RANGERS if self.side else RANGERS
 
     def __post_init__(self) -> None:
         check(self)
@@ -176,15 +204,16 @@ class SensorFaults:
     """Run-time sensor fault switches (all off at start).
 
     ``ranger_stuck[name]`` / ``ranger_no_echo[name]`` / ``echo_stuck_high[name]`` (the echo
-    line held high: the firmware reads no echo and reports RANGER_FAULT) for name in left,
-    front, right; ``compass_fault``; ``encoder_stuck[name]`` for left, right. :meth:`set`
-    takes a dotted name, e.g. ``faults.set("ranger_stuck.front", True)``, for command lines.
+    line held high: the firmware reads no echo and reports RANGER_FAULT) for each fitted
+    ranger (``rangers``: left, front, right, and the side pair when fitted);
+    ``compass_fault``; ``encoder_stuck[name]`` for left, right. :meth:`set` takes a dotted
+    name, e.g. ``faults.set("ranger_stuck.front", True)``, for command lines.
     """
 
-    def __init__(self) -> None:
-        self.ranger_stuck = Switches(RANGERS)
-        self.ranger_no_echo = Switches(RANGERS)
-        self.echo_stuck_high = Switches(RANGERS)
+    def __init__(self, rangers: tuple[str, ...] = RANGERS) -> None:
+        self.ranger_stuck = Switches(rangers)
+        self.ranger_no_echo = Switches(rangers)
+        self.echo_stuck_high = Switches(rangers)
         self.encoder_stuck = Switches(ENCODERS)
         self.compass_fault = False
 
@@ -220,7 +249,7 @@ class SensorFaults:
 
 
 class Rangers:
-    """The three HC-SR04 rangers and their firing schedule."""
+    """The HC-SR04 rangers (``params.names``) and their firing schedule."""
 
     def __init__(self, params: RangerParams, rng: np.random.Generator,
                  sonar: SonarParams | None = None,
@@ -234,14 +263,16 @@ class Rangers:
             if sonar_rng is None:
                 raise ValueError("the field sonar needs its own random generator (sonar_rng)")
             self.acoustics = Acoustics(sonar, sonar_rng)
+        self.names = params.names
+        """The fitted rangers in firing order (Echo.ranger indexes it)."""
         self._mounts = [
             (m.x_m, m.y_m, math.radians(m.yaw_deg))
-            for m in (params.mounts.left, params.mounts.front, params.mounts.right)
+            for m in (getattr(params.mounts, name) for name in self.names)
         ]
         self._half_angle = math.radians(0.5 * params.cone_deg)
-        self.readings: dict[str, int | None] = dict.fromkeys(RANGERS)
+        self.readings: dict[str, int | None] = dict.fromkeys(self.names)
         """Latest reading per ranger, mm or None (no echo / not yet fired)."""
-        self.truth_m: dict[str, float | None] = dict.fromkeys(RANGERS)
+        self.truth_m: dict[str, float | None] = dict.fromkeys(self.names)
         """True distance (m) at each ranger's latest ping, to the nearest surface in its
         ``cone_deg`` cone (under either profile); None if nothing within range."""
         self.next_ping_s = 0.0
@@ -290,11 +321,11 @@ class Rangers:
         self, t: float, world: World, x: float, y: float, theta: float, faults: SensorFaults
     ) -> str:
         """Fire the ranger whose turn it is, at vehicle pose (m, m, rad); returns its name."""
-        name = RANGERS[self._turn]
+        name = self.names[self._turn]
         reading = self.sample(self._turn, t, world, x, y, theta, faults)
         width_us = NO_ECHO_PULSE_US if reading is None else reading / MM_PER_ECHO_US
         self.echoes.append(Echo(self._turn, width_us, faults.echo_stuck_high[name]))
-        self._turn = (self._turn + 1) % len(RANGERS)
+        self._turn = (self._turn + 1) % len(self.names)
         self.next_ping_s += self.params.ping_interval_ms * 1e-3
         return name
 
@@ -302,10 +333,11 @@ class Rangers:
         self, index: int, t: float, world: World, x: float, y: float, theta: float,
         faults: SensorFaults,
     ) -> int | None:
-        """What ranger ``index`` (0 left, 1 front, 2 right) measures at time ``t`` (s) from
+        """What ranger ``index`` (0 left, 1 front, 2 right, 3 side_left, 4 side_right) measures
+        at time ``t`` (s) from
         vehicle pose (m, m, rad, world frame): mm, or None for no echo; kept as its latest
         reading and truth. Faults apply (an echo line held high reads None here)."""
-        name = RANGERS[index]
+        name = self.names[index]
         mx, my, myaw = self._mounts[index]
         c, s = math.cos(theta), math.sin(theta)
         px, py, heading = x + mx * c - my * s, y + mx * s + my * c, theta + myaw

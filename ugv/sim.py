@@ -35,7 +35,13 @@ from hil_emulator.emulator import SPEEDS
 from hil_emulator.faults import FaultError, FaultPlan
 from hil_emulator.firmware_loop import FirmwareLoopError, check_files
 from hil_emulator.realism import PROFILES
-from hil_emulator.scenario import Scenario, ScenarioError, load_scenario, with_seed
+from hil_emulator.scenario import (
+    Scenario,
+    ScenarioError,
+    load_scenario,
+    with_seed,
+    with_side_rangers,
+)
 from pi_controller.control.policies import GOVERNED_NAVIGATORS, POLICIES
 from pi_controller.errors import UGVError
 from pi_controller.navigation.fuzzy import RuleBaseError, load_rulebase
@@ -122,6 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
                         help="emulator realism profile: ideal (no slip, ideal sonar) or field "
                              "(skid-steer slip, HC-SR04 acoustics, drive mismatch, battery sag) "
                              "(default: the scenario's, else ideal)")
+    parser.add_argument("--side-rangers", action="store_true",
+                        help="fit the optional side ranger pair on both sides of the wire: two "
+                             "more HC-SR04s looking straight out of the flanks (the emulator's "
+                             "firmware sends an R before every S, message set 85D8; the "
+                             "controller's rangers.side) (default: the scenario's "
+                             "[sensors.ranger] side, else off)")
     parser.add_argument("--fault", action="append", default=[], metavar="FAULT",
                         help="emulator fault, repeatable (the list below; default: none)")
     parser.add_argument("--out", help="directory for trace, log, config and summary "
@@ -151,6 +163,7 @@ def run_sim(scenario: Scenario, out: Path, *, navigator: str = "guarded",
     emulate = [sys.executable, "-m", "ugv", "emulate", scenario.source, "--link", str(link),
                "--speed", speed, "--trace", str(trace), "--seed", str(scenario.seed),
                "--profile", scenario.profile,
+               *(["--side-rangers"] if scenario.sensors.ranger.side else []),
                "--answer-wait", str(ANSWER_WAIT_S),
                *[f"--fault={f}" for f in faults or []],
                *(["--firmware", firmware, "--board", board] if firmware else [])]
@@ -240,9 +253,12 @@ def load_inputs(args: argparse.Namespace) -> tuple[Scenario, str]:
         scenario = load_scenario(args.scenario, profile=args.profile)
         if args.seed is not None:
             scenario = with_seed(scenario, args.seed)
+        if args.side_rangers:
+            scenario = with_side_rangers(scenario)
         FaultPlan.parse(args.fault)
         if args.firmware:
             check_files(Path(args.firmware))
+            firmware_cli.check_rangers(scenario.sensors.ranger.side)
     except (ScenarioError, FaultError, FirmwareLoopError) as error:
         raise UGVError(str(error)) from None
     if args.controller and not args.trajectory:

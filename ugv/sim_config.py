@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 
 from hil_emulator.scenario import Scenario
+from hil_emulator.sensors import RANGERS, SIDE_RANGERS
 from pi_controller.control.policies import navigator_setting
 from pi_controller.tracking.references import TRAJECTORIES
 
@@ -24,12 +25,13 @@ tolerance is what the ground truth accepts, and the estimate is off by a few cen
 
 def vehicle_sections(scenario: Scenario) -> dict[str, dict]:
     """The controller config's ``[vehicle]`` and ``[rangers]`` tables for ``scenario``'s
-    vehicle: the same calibration and mounts on both sides of the wire."""
+    vehicle: the same calibration and mounts on both sides of the wire, the side ranger
+    pair's included (and ``rangers.side`` as the scenario fits it)."""
     st, veh, motor = scenario.sabertooth, scenario.vehicle, scenario.motor
     rangers = scenario.sensors.ranger
     top_speed = motor.no_load_rpm * 2 * math.pi / 60 * st.battery_v / motor.nominal_voltage_v
     mounts = {f"{name}_{key}": getattr(getattr(rangers.mounts, name), key)
-              for name in ("left", "front", "right") for key in ("x_m", "y_m", "yaw_deg")}
+              for name in RANGERS + SIDE_RANGERS for key in ("x_m", "y_m", "yaw_deg")}
     return {
         "vehicle": {"wheel_radius_m": veh.wheel_radius_m, "half_track_m": veh.half_track_m,
                     "counts_per_rev": scenario.sensors.encoder.counts_per_rev,
@@ -37,7 +39,7 @@ def vehicle_sections(scenario: Scenario) -> dict[str, dict]:
                     "footprint_length_m": veh.footprint_length_m,
                     "footprint_width_m": veh.footprint_width_m,
                     "footprint_offset_m": veh.footprint_offset_m},
-        "rangers": {**mounts, "cone_deg": rangers.cone_deg,
+        "rangers": {"side": rangers.side, **mounts, "cone_deg": rangers.cone_deg,
                     "max_range_m": rangers.max_range_mm / 1000.0,
                     "ping_interval_s": rangers.ping_interval_ms / 1000.0},
     }
