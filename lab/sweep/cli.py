@@ -55,6 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
                              f"({', '.join(NAVIGATORS + GOVERNED_NAVIGATORS)}; default switch)")
     parser.add_argument("--profile", choices=PROFILES, default="field",
                         help="emulator realism profile (default field)")
+    parser.add_argument("--side-rangers", action="store_true",
+                        help="fit the side ranger pair on every case's vehicle (as `ugv sim "
+                             "--side-rangers`)")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="local worker processes (default: all CPUs)")
     where.add_argument("--dask", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
@@ -107,12 +110,14 @@ def collect_cases(spec: str, count: int, seed: int, **executor: object) -> list[
 
 def run_key(case: Case, options: RunOptions) -> tuple:
     """What makes a run: the case and how it ran."""
-    return case.name, options.navigator, options.profile, tuple(options.faults)
+    return (case.name, options.navigator, options.profile, tuple(options.faults),
+            options.side_rangers)
 
 
 def row_key(row: dict) -> tuple:
-    """The :func:`run_key` of a row."""
-    return row["case"], row["navigator"], row["profile"], tuple(row["faults"])
+    """The :func:`run_key` of a row (one written before the side rangers existed had none)."""
+    return (row["case"], row["navigator"], row["profile"], tuple(row["faults"]),
+            row.get("side_rangers") is True)
 
 
 def finished_rows(path: Path, items: list[tuple[Case, RunOptions]]) -> dict[tuple, dict]:
@@ -144,8 +149,8 @@ def summary(rows: list[dict]) -> list[dict]:
 def main(argv: list[str]) -> int:
     args = build_parser().parse_args(argv)
     navigators = _names(args.navigator, NAVIGATORS + GOVERNED_NAVIGATORS, "navigator")
-    options = [RunOptions(n, args.profile, tuple(args.fault), args.firmware, args.board)
-               for n in navigators]
+    options = [RunOptions(n, args.profile, tuple(args.fault), args.firmware, args.board,
+                          args.side_rangers) for n in navigators]
     for option in options:
         check_options(option)
     executor = {"workers": args.workers, "dask_address": args.dask}

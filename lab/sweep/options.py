@@ -16,7 +16,8 @@ __all__ = ["PROFILES", "RunOptions"]
 class RunOptions:
     """How a case is run: navigator (a policy name: ``switch``, ``blend``, ``anfis``, …),
     emulator realism profile (one of :data:`PROFILES`), emulator faults (``--fault``
-    strings of `ugv emulate`) and, optionally, the real firmware in the loop."""
+    strings of `ugv emulate`), the optional side ranger pair fitted and, optionally, the real
+    firmware in the loop."""
 
     navigator: str = "switch"
     profile: str = "field"
@@ -25,3 +26,5 @@ class RunOptions:
     """An ELF to run in the loop under the simavr harness instead of the firmware model."""
     board: str = "uno"
     """The board the ``firmware`` ELF is built for (``uno`` or ``mega``)."""
+    side_rangers: bool = False
+    """Fit the side ranger pair on the case's vehicle (`ugv sim --side-rangers`)."""

@@ -47,6 +47,7 @@ def _base(case: Case, options: RunOptions) -> dict:
     return {"case": case.name, "family": case.family, "seed": case.seed, "index": case.index,
             "scenario_seed": case.table.get("seed", 0), "navigator": options.navigator,
             "profile": options.profile, "faults": list(options.faults),
+            "side_rangers": options.side_rangers,
             "shortest_path_m": case.shortest_path_m,
             "time_limit_s": case.table["time_limit_s"]}
 

@@ -73,6 +73,7 @@ def markdown(rows: list[dict], title: str = "Sweep report") -> str:
                 f"{contact['t_s']:.1f} s, {'at fault' if contact['at_fault'] else 'not at fault'}"
                 if contact else "")
         faults = "".join(f" --fault {f}" for f in row["faults"])
+        faults += " --side-rangers" if row.get("side_rangers") else ""
         lines.append(f"- `{row['case']}` {row['navigator']}: {row['outcome']}{what}, min "
                      f"clearance {_fmt(row['min_clearance_m'])} m — "
                      f"`ugv sim cases/{row['case']}.toml --inprocess --navigator {row['navigator']}"

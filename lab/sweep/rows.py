@@ -10,6 +10,7 @@ Row fields (SI units; ``null`` where a value does not exist for the run):
 ``navigator``          the policy name (``switch``, ``blend``, ``anfis``, …)
 ``profile``            emulator realism profile
 ``faults``             emulator faults of the run (list of ``--fault`` strings)
+``side_rangers``       the side ranger pair was fitted (``--side-rangers``)
 ``outcome``            ``success`` (goal reached, no contact), ``collision`` (a contact,
                        whatever followed), ``timeout`` (time limit passed), ``gave_up`` (the
                        controller stopped early off the goal), ``error`` (no result)
@@ -49,9 +50,10 @@ PATH_STEP_S = 0.5
 """Sampling interval (s) of the path kept in a row."""
 
 ROW_FIELDS = ("case", "family", "seed", "index", "scenario_seed", "navigator", "profile",
-              "faults", "outcome", "contact", "at_fault", "min_clearance_m", "path_length_m",
-              "shortest_path_m", "path_ratio", "time_s", "time_limit_s", "mode_switches",
-              "pose_error_m", "governor_interventions", "recoveries", "path", "error")
+              "faults", "side_rangers", "outcome", "contact", "at_fault", "min_clearance_m",
+              "path_length_m", "shortest_path_m", "path_ratio", "time_s", "time_limit_s",
+              "mode_switches", "pose_error_m", "governor_interventions", "recoveries", "path",
+              "error")
 
 
 def encode_row(row: dict) -> str:

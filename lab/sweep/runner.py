@@ -22,9 +22,10 @@ import tempfile
 from pathlib import Path
 
 from hil_emulator.faults import FaultError
+from hil_emulator.firmware_cli import check_rangers
 from hil_emulator.firmware_loop import FirmwareLoopError, check_faults, check_files
 from hil_emulator.realism import PROFILES
-from hil_emulator.scenario import load_scenario
+from hil_emulator.scenario import Scenario, load_scenario, with_side_rangers
 from lab.sweep.cases import Case, write_case
 from lab.sweep.options import RunOptions
 from lab.sweep.outcome import error_row, run_row
@@ -47,6 +48,7 @@ def check_options(options: RunOptions) -> None:
         if options.firmware is not None:
             check_files(Path(options.firmware))
             check_faults(plan)
+            check_rangers(options.side_rangers)
     except (InProcessError, FirmwareLoopError, FaultError) as error:
         raise RunnerError(str(error)) from None
 
@@ -57,12 +59,17 @@ def run_case(case: Case, options: RunOptions) -> dict:
     if options.firmware is not None:
         return run_case_with_firmware(case, options)
     try:
-        scenario = case.scenario(options.profile)
+        scenario = fitted(case.scenario(options.profile), options)
         run = run_inprocess(scenario, navigator=options.navigator,
                             faults=list(options.faults))
     except (UGVError, ValueError) as error:  # a scenario the loader refuses is a ValueError
         return error_row(case, options, str(error))
     return run_row(case, options, scenario, run.summary, run.trace.of_type("frame"))
+
+
+def fitted(scenario: Scenario, options: RunOptions) -> Scenario:
+    """``scenario`` with the sensors ``options`` fit (the side ranger pair)."""
+    return with_side_rangers(scenario) if options.side_rangers else scenario
 
 
 def run_case_with_firmware(case: Case, options: RunOptions) -> dict:
