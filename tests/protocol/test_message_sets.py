@@ -110,3 +110,7 @@ def test_side_set_round_trip_and_base_lines_unchanged(msg) -> None:
     assert len(line) <= 80 and SIDE.decode(line[:-1]) == msg
     if not isinstance(msg, SideRanges):
         assert line == encode(msg)  # every base message is spelt the same in both sets
+
+
+def test_the_spec_example_of_r_decodes() -> None:
+    assert SIDE.decode(b"$R,99,60000,480,-*4B1A") == SideRanges(99, 60000, 480, None)
