@@ -5,6 +5,7 @@ R round-trips in its set and is an unknown type to the base set."""
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_properties import field_values
 
 from protocol import (
     BASE,
@@ -25,7 +26,6 @@ from protocol import (
 from protocol.crc import crc16
 from protocol.messages import SEQ, MessageSpec, message_set_signature, spec_of
 from protocol.vectors import describe
-from tests.protocol.test_properties import field_values
 
 SIDE = codec_for(WITH_SIDE_RANGERS)
 R_SIGNATURE = ";R=t_ms:u0..4294967295,side_left_mm:o20..4000,side_right_mm:o20..4000"
