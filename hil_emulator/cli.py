@@ -60,6 +60,7 @@ def main(argv: list[str]) -> int:
         if args.side_rangers:
             scenario = with_side_rangers(scenario)
         faults = FaultPlan.parse(args.fault)
+        faults.check_fitted(scenario.sensors.ranger.names)
     except (ScenarioError, FaultError) as error:
         print(f"ugv: error: {error}", file=sys.stderr)
         return 1

@@ -16,7 +16,8 @@ A plan is built in code (``FaultPlan(...)``) or from command-line words, one fau
     reset@12                   the firmware resets at t=12 s (watchdog), hello again
 
 "tx" is emulator → host (what the controller receives), "rx" host → emulator. Times are
-simulated seconds since the emulator started.
+simulated seconds since the emulator started. A ranger fault names left, front or right, or
+side_left or side_right on a vehicle with the side ranger pair (:meth:`FaultPlan.check_fitted`).
 """
 
 import math
@@ -25,7 +26,8 @@ from dataclasses import dataclass, field, replace
 
 from hil_emulator.wire import WireFaults
 
-RANGERS = ("left", "front", "right")
+RANGERS = ("left", "front", "right", "side_left", "side_right")
+"""The rangers a fault may name (the side pair only where it is fitted)."""
 SIDES = ("left", "right")
 _WIRE_KEYS = {
     "drop": "drop",
@@ -122,3 +124,12 @@ class FaultPlan:
         if t1 <= t0:
             raise FaultError(f"fault {word!r}: the end must come after the start")
         return replace(self, timed=(*self.timed, TimedFault(name, value, t0, t1)))
+
+    def check_fitted(self, rangers: tuple[str, ...]) -> None:
+        """Raise FaultError for a ranger fault that names a ranger not in ``rangers`` (the
+        vehicle's, in firing order)."""
+        for fault in self.timed:
+            if _TIMED[fault.name] is RANGERS and fault.arg not in rangers:
+                raise FaultError(f"fault {fault.name}={fault.arg}: this vehicle has no "
+                                 f"{fault.arg} ranger (it has {', '.join(rangers)}; the side "
+                                 "pair needs --side-rangers or [sensors.ranger] side = true)")

@@ -129,6 +129,7 @@ class Rig:
         self.faults = faults or FaultPlan()
         self.baud = baud
         self.plant = Plant(scenario)
+        self.faults.check_fitted(self.plant.rangers.names)
         self.firmware = FirmwareModel(self.plant, boot_delay_s=boot_delay_s,
                                       side_rangers=scenario.sensors.ranger.side)
         self.tx = Wire(baud, self.faults.tx, seed=scenario.seed * 2 + 1)

@@ -71,7 +71,8 @@ emulator started; add -tx or -rx to a wire fault for one direction, tx = emulato
   garbage=P          a 1..16-byte garbage burst before a line with probability P (per line)
   latency=S          add S seconds to every line
   jitter=S           add a uniform 0..S seconds to every line
-  ranger-stuck=SIDE@T0[-T1]     left/front/right ranger repeats its last reading
+  ranger-stuck=SIDE@T0[-T1]     left/front/right (side_left/side_right) ranger repeats its
+                                last reading
   ranger-noecho=SIDE@T0[-T1]    the ranger reports no echo
   echo-stuck-high=SIDE@T0[-T1]  the echo line held high: no echo and RANGER_FAULT
   compass@T0[-T1]               the compass read fails
@@ -255,7 +256,7 @@ def load_inputs(args: argparse.Namespace) -> tuple[Scenario, str]:
             scenario = with_seed(scenario, args.seed)
         if args.side_rangers:
             scenario = with_side_rangers(scenario)
-        FaultPlan.parse(args.fault)
+        FaultPlan.parse(args.fault).check_fitted(scenario.sensors.ranger.names)
         if args.firmware:
             check_files(Path(args.firmware))
             firmware_cli.check_rangers(scenario.sensors.ranger.side)

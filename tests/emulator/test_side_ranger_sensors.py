@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 
+from hil_emulator.faults import FaultError, FaultPlan
 from hil_emulator.plant import Plant
 from hil_emulator.plant_port import MM_PER_ECHO_US, NO_ECHO_PULSE_US
 from hil_emulator.rig import Rig
@@ -138,3 +139,18 @@ def test_the_base_firmware_model_is_unchanged() -> None:
     got = frames_from_rig(Rig(load_scenario("lab"), boot_delay_s=0.0), 0.2)
     assert got[0].msgset == 0xEA40
     assert not any(isinstance(m, SideRanges) for m in got)
+
+
+def test_a_ranger_fault_can_name_a_side_ranger_where_the_pair_is_fitted() -> None:
+    scenario = parse_scenario(beside_a_wall("ideal"), "t.toml")
+    rig = Rig(scenario, boot_delay_s=0.0, faults=FaultPlan.parse(["ranger-noecho=side_left@0"]))
+    readings = [(m.side_left_mm, m.side_right_mm) for m in frames_from_rig(rig, 0.5)
+                if isinstance(m, SideRanges)]
+    assert {left for left, _ in readings} == {None}
+    assert abs(readings[-1][1] - 2275) <= 12
+
+
+def test_a_fault_on_a_side_ranger_that_is_not_fitted_is_refused() -> None:
+    scenario = parse_scenario(beside_a_wall("ideal", side=False), "t.toml")
+    with pytest.raises(FaultError, match="this vehicle has no side_left ranger"):
+        Rig(scenario, faults=FaultPlan.parse(["ranger-stuck=side_left@1"]))
