@@ -118,11 +118,11 @@ def summarise_run(scenario: Scenario, trace: Trace, log: LogContents) -> dict:
     pose_error = math.nan
     if cycles:
         last = cycles[-1]
-        truth = next((f["truth"] for f in reversed(frames)
-                      if f["seq"] == last["frame"]["seq"]), None)
-        if truth is not None:
+        seen = next((f["truth"] for f in reversed(frames)
+                     if f["seq"] == last["frame"]["seq"]), None)
+        if seen is not None:  # the truth when the last cycle's frame was sent
             pose_error = math.dist((last["pose"]["x"], last["pose"]["y"]),
-                                   (truth["pose"]["x"], truth["pose"]["y"]))
+                                   (seen["pose"]["x"], seen["pose"]["y"]))
     times = [f["t"] for f in frames]
     speeds = [f["truth"]["v"] for f in frames]
     accelerations = [(b - a) / (tb - ta) for a, b, ta, tb

@@ -76,9 +76,9 @@ def ranges_of(frame: SensorFrame,
                   _metres(side_mm[0]), _metres(side_mm[1]))
 
 
-def side_readings(side: SideRanges | None) -> tuple[int | None, int | None]:
-    """(side_left, side_right) of an R, mm; (None, None) for a frame that came without."""
-    return (None, None) if side is None else (side.side_left_mm, side.side_right_mm)
+def side_readings(side: SideRanges) -> tuple[int | None, int | None]:
+    """(side_left, side_right) of an R, mm."""
+    return side.side_left_mm, side.side_right_mm
 
 
 class ControlCore:
@@ -93,6 +93,7 @@ class ControlCore:
         self.mapper = PulseMapper.from_config(config)
         self.t_s = 0.0
         self._last_t_ms: int | None = None
+        self._side_mm: tuple[int | None, int | None] = (None, None)
 
     @classmethod
     def from_config(cls, config: Config, waypoints: list[tuple[float, float]],
@@ -115,20 +116,27 @@ class ControlCore:
         if reset:
             self.estimator.rebase()
             self._last_t_ms = None
+            self._side_mm = (None, None)
         if coast_s is not None:
             self.estimator.coast(coast_s, self.config.vehicle.coast_time_constant_s)
             self.t_s += coast_s
 
     def on_frame(self, frame: SensorFrame, side: SideRanges | None = None) -> Cycle:
         """Decide the command answering ``frame``; ``side``: the side ranger readings paired
-        with it (with ``rangers.side`` on; None: none arrived)."""
+        with it (with ``rangers.side`` on). None (its R was lost) holds the pair's last
+        readings, as the firmware holds a ranger's reading between its pings: a lost line is
+        not "no echo", which the guarded map would take as free space beside the body."""
         if self._last_t_ms is not None:
             self.t_s += ((frame.t_ms - self._last_t_ms) % _UINT32) / 1000.0
         elif self.estimator.pose.t_ms is not None:
             self.t_s += FRAME_PERIOD_S
         self._last_t_ms = frame.t_ms
         pose = self.estimator.update(frame)
-        side_mm = side_readings(side) if self.config.rangers.side else None
+        side_mm = None
+        if self.config.rangers.side:
+            if side is not None:
+                self._side_mm = side_readings(side)
+            side_mm = self._side_mm   # a frame without its R: the pair's last readings, held
         decision = self.policy.step(self.t_s, pose, ranges_of(frame, side_mm or (None, None)))
         s1, s2 = self.mapper.to_pulses(decision.wr_radps, decision.wl_radps)
         return Cycle(frame, pose, decision, s1, s2, self.t_s, side_mm)

@@ -105,6 +105,10 @@ class Escape:
         self._start_goal_m = goal_distance_m
         self._enter(Phase.BACK_OFF, t_s, pose)
 
+    def stop(self, t_s: float, pose: Pose) -> None:
+        """End the recovery now (another way out is known)."""
+        self._enter(Phase.DONE, t_s, pose)
+
     def _enter(self, phase: Phase, t_s: float, pose: Pose) -> None:
         self.phase, self._since_s, self._from = phase, t_s, pose
         self._boundary_s = t_s

@@ -43,7 +43,7 @@ import numpy as np
 
 from pi_controller.control.policy import Decision, Mode, Policy, Ranges
 from pi_controller.estimation.estimator import Pose
-from pi_controller.guarded.escape import Escape, EscapeParams
+from pi_controller.guarded.escape import Escape, EscapeParams, Phase
 from pi_controller.guarded.evidence_grid import EvidenceGrid, GridParams
 from pi_controller.guarded.geometry import VehicleGeometry
 from pi_controller.guarded.governor import Action, Governor, GovernorParams, Verdict
@@ -280,6 +280,8 @@ class GuardedNavigator:
         elif self.escape.active:
             mode = Mode.RECOVER
             wr, wl = self.escape.step(t_s, pose, goal)
+            if self.route.detour and self.escape.phase is not Phase.BACK_OFF:
+                self.escape.stop(t_s, pose)   # backed off: the route knows the way round
             if not self.escape.active:
                 self.stuck.restart(t_s)
                 mode, (wr, wl) = self._seek(pose, goal)

@@ -79,6 +79,7 @@ class RouteParams:
     aim_hold_s: float = 1.0
     aim_reached_m: float = 0.25
     armed_s: float = 30.0
+    unprompted: bool = False
     detour_share: float = 1.3
     detour_extra_m: float = 0.5
     leave_share: float = 1.1
@@ -126,7 +127,8 @@ class Route:
         """True while the straight way is much dearer than the field's best one."""
         self._held: tuple[tuple[float, float], float] | None = None   # (aim, since when, s)
         self._t_s = 0.0
-        self._armed_until_s = -math.inf
+        self._armed_until_s = math.inf if self.params.unprompted else -math.inf
+        self._unsettled = False
 
     # -- window -------------------------------------------------------------------------
     def _corner_for(self, x_m: float, y_m: float) -> tuple[float, float]:
@@ -154,6 +156,12 @@ class Route:
     def _centres(self, lo: int, hi: int, origin_m: float) -> np.ndarray:
         return origin_m + (np.arange(lo, hi) + 0.5) * self.params.cell_m
 
+    def _settle(self) -> None:
+        """As many sweeps as the window is wide: the field priced from scratch (a new goal, a
+        forgotten map), once, so that no cycle reads a half-made one."""
+        for _ in range(self.cells):
+            self._sweep()
+
     def _reset_value(self, inner: np.ndarray) -> None:
         """The field with the ring outside the window at the straight-line distance to the
         goal, and the cells of ``inner`` that are NaN (new to the window) at it too."""
@@ -164,6 +172,7 @@ class Route:
         inside = straight[1:-1, 1:-1]
         straight[1:-1, 1:-1] = np.where(np.isnan(inner), inside, inner)
         self._value = straight.astype(np.float32)
+        self._unsettled = bool(np.isnan(inner).all())
 
     def index(self, x_m: float, y_m: float) -> tuple[int, int]:
         """The (i, j) cell of world point (``x_m``, ``y_m``) (may lie outside the window)."""
@@ -200,6 +209,9 @@ class Route:
         elif self._recost_due:
             self._recost(t_s)
             self._recost_due = False
+        if self._unsettled:
+            self._settle()
+            self._unsettled = False
         for _ in range(p.sweeps_per_cycle):
             self._sweep()
         self._track_detour(pose)
@@ -312,32 +324,34 @@ class Route:
             return
         best = float(self._value[i + 1, j + 1])
         if self.detour:
-            self.detour = self._straight_price(pose) > p.leave_share * best + p.leave_extra_m
+            self.detour = self._straight_price(pose)[0] > p.leave_share * best + p.leave_extra_m
         elif self._t_s < self._armed_until_s:
-            self.detour = self._straight_price(pose) > p.detour_share * best + p.detour_extra_m
+            price, blocked = self._straight_price(pose)
+            self.detour = blocked and price > p.detour_share * best + p.detour_extra_m
 
     def arm(self, t_s: float) -> None:
         """Allow detours to start for ``armed_s`` from ``t_s`` (s): the steering alone has
         just failed (the stuck watch fired)."""
         self._armed_until_s = t_s + self.params.armed_s
 
-    def _straight_price(self, pose: Pose) -> float:
-        """The price (m of weighted way) of the straight segment from the vehicle to the goal:
-        each half-cell sample at the step cost of its cell, per metre; unit price outside the
-        window."""
+    def _straight_price(self, pose: Pose) -> tuple[float, bool]:
+        """The price (m of weighted way) of the straight segment from the vehicle to the goal
+        (each half-cell sample at the step cost of its cell, per metre; unit price outside
+        the window), and whether it crosses a blocked cell."""
         c, n, cost = self.params.cell_m, self.cells, self._step_cost
         goal = self._goal
         dx, dy = goal[0] - pose.x_m, goal[1] - pose.y_m
         length = math.hypot(dx, dy)
         if length == 0.0:
-            return 0.0
+            return 0.0, False
         step = c / 2.0
         s = np.arange(step / 2.0, length, step)
         i = np.floor((pose.x_m + s * (dx / length) - self.x0_m) / c).astype(np.intp)
         j = np.floor((pose.y_m + s * (dy / length) - self.y0_m) / c).astype(np.intp)
         inside = (i >= 0) & (i < n) & (j >= 0) & (j < n)
-        priced = float(cost[i[inside], j[inside]].sum()) * step / c
-        return priced + (len(s) - int(inside.sum())) * step
+        i, j = i[inside], j[inside]
+        priced = float(cost[i, j].sum()) * step / c
+        return priced + (len(s) - len(i)) * step, bool(self._blocked[i, j].any())
 
     def gain(self, before: tuple[float, float], after: tuple[float, float]) -> float:
         """The way made good (m) moving from ``before`` to ``after`` (world, m): down the

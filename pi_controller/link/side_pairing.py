@@ -3,9 +3,10 @@
 A firmware built with the side rangers (protocol/SPEC.md, message set 85D8) sends an ``R``
 (:class:`~protocol.SideRanges`) immediately before every ``S`` with the same ``t_ms``.
 :class:`SidePairing` holds the latest ``R`` until the next frame: with the same ``t_ms`` the
-two are one reading of all five rangers; a frame without its ``R`` (lost on the line) gets no
-side readings and is counted (``unpaired_frames``); an ``R`` that no frame claims (its ``S``
-was lost, or another ``R`` came first) is dropped and counted (``stray``).
+two are one reading of all five rangers; a frame without its ``R`` (lost on the line) comes
+without and is counted (``unpaired_frames``; the controller then holds the pair's last
+readings, :meth:`~pi_controller.control.core.ControlCore.on_frame`); an ``R`` that no frame
+claims (its ``S`` was lost, or another ``R`` came first) is dropped and counted (``stray``).
 """
 
 from __future__ import annotations

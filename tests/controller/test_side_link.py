@@ -181,14 +181,21 @@ class Recorder:
 def test_the_policy_sees_the_side_readings_and_the_log_records_them() -> None:
     policy = Recorder()
     core = ControlCore(SIDE_CONFIG, policy, Pose(0.0, 0.0, 0.0))
+    before = core.on_frame(frame(1, 0))           # no R yet: nothing measured
     paired = core.on_frame(frame(2, 20), side(1, 20, 480, None))
-    unpaired = core.on_frame(frame(3, 40))
-    assert policy.seen == [Ranges(0.9, None, 1.2, 0.48, None), Ranges(0.9, None, 1.2)]
-    assert policy.seen[0].or_max() == (0.9, 4.0, 1.2)
-    assert (paired.record()["frame"]["side_left_mm"],
-            paired.record()["frame"]["side_right_mm"]) == (480, None)
-    assert (unpaired.record()["frame"]["side_left_mm"],
-            unpaired.record()["frame"]["side_right_mm"]) == (None, None)
+    unpaired = core.on_frame(frame(3, 40))        # its R was lost: the last readings held
+    core.relink(reset=True, coast_s=None)         # the firmware rebooted: nothing held
+    rebooted = core.on_frame(frame(4, 60))
+    assert policy.seen == [Ranges(0.9, None, 1.2), Ranges(0.9, None, 1.2, 0.48, None),
+                           Ranges(0.9, None, 1.2, 0.48, None), Ranges(0.9, None, 1.2)]
+    assert policy.seen[1].or_max() == (0.9, 4.0, 1.2)
+
+    def side_of(cycle) -> tuple:
+        return cycle.record()["frame"]["side_left_mm"], cycle.record()["frame"]["side_right_mm"]
+
+    assert side_of(before) == (None, None)
+    assert side_of(paired) == side_of(unpaired) == (480, None)
+    assert side_of(rebooted) == (None, None)
 
 
 def test_without_the_side_set_the_record_is_unchanged() -> None:
