@@ -79,7 +79,6 @@ class RouteParams:
     aim_hold_s: float = 1.0
     aim_reached_m: float = 0.25
     armed_s: float = 30.0
-    unprompted: bool = False
     detour_share: float = 1.3
     detour_extra_m: float = 0.5
     leave_share: float = 1.1
@@ -127,7 +126,7 @@ class Route:
         """True while the straight way is much dearer than the field's best one."""
         self._held: tuple[tuple[float, float], float] | None = None   # (aim, since when, s)
         self._t_s = 0.0
-        self._armed_until_s = math.inf if self.params.unprompted else -math.inf
+        self._armed_until_s = -math.inf
         self._unsettled = False
 
     # -- window -------------------------------------------------------------------------

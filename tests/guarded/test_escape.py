@@ -176,3 +176,13 @@ def test_a_boundary_in_sight_keeps_the_following_going(rect):
     for k in range(200):                          # 4 s along the wall
         escape.step(0.02 * k, Pose(0.01 * k, 0.0, 0.0), (0.0, -5.0))
     assert escape.phase is Phase.FOLLOW
+
+
+def test_a_stopped_recovery_hands_back_at_once():
+    grid = EvidenceGrid(G)
+    escape = Escape(G, grid, Trail())
+    escape.start(0.0, Pose(0.0, 0.0, 0.0), 2.0)
+    assert escape.active
+    escape.stop(0.1, Pose(-0.02, 0.0, 0.0))
+    assert not escape.active
+    assert escape.step(0.12, Pose(-0.02, 0.0, 0.0), (2.0, 0.0)) == (0.0, 0.0)
