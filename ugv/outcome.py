@@ -101,7 +101,8 @@ def summarise_run(scenario: Scenario, trace: Trace, log: LogContents) -> dict:
     the controller drove (:func:`controlled_frames`), behaviour from the controller's log, the
     emulator's counters (frames, failsafe entries, bad lines) from its closing summary record;
     read from files or kept in memory."""
-    frames = controlled_frames(trace.of_type("frame"))
+    every_frame = trace.of_type("frame")
+    frames = controlled_frames(every_frame)
     end = trace.of_type("summary")[-1]
     truth = frames[-1]["truth"] if frames else {
         "goal": {"reached": end["goal_reached"]}, "collided": end["collided"],
@@ -118,9 +119,11 @@ def summarise_run(scenario: Scenario, trace: Trace, log: LogContents) -> dict:
     pose_error = math.nan
     if cycles:
         last = cycles[-1]
-        seen = next((f["truth"] for f in reversed(frames)
+        # the truth when the last cycle's frame was sent (from every frame: that cycle's
+        # command may have been lost on the wire, so its frame lies past the controlled ones)
+        seen = next((f["truth"] for f in reversed(every_frame)
                      if f["seq"] == last["frame"]["seq"]), None)
-        if seen is not None:  # the truth when the last cycle's frame was sent
+        if seen is not None:
             pose_error = math.dist((last["pose"]["x"], last["pose"]["y"]),
                                    (seen["pose"]["x"], seen["pose"]["y"]))
     times = [f["t"] for f in frames]

@@ -15,10 +15,11 @@ precedence each cycle:
 3. **recover** while an escape runs (:mod:`~pi_controller.guarded.escape`); one the
    governor has held stopped for ``held_restart_s`` starts afresh (back off, a new freest
    direction), since what it asks for is not safe where it is;
-4. **seek** the route's aim (:mod:`~pi_controller.guarded.route`: the goal, or a point on
-   the way round what the vehicle remembers when that way is much longer than the straight
-   one) by the map's vector-field-histogram steering (:mod:`~pi_controller.guarded.steering`):
-   ``tr`` mode when heading for the aim's bearing, ``oa`` when detouring.
+4. **seek** the route's aim (:mod:`~pi_controller.guarded.route`: the goal, or, on a detour
+   the route may start after the stuck watch has fired, a point on the way round what the
+   vehicle remembers) by the map's vector-field-histogram steering
+   (:mod:`~pi_controller.guarded.steering`): ``tr`` mode when heading for the aim's bearing,
+   ``oa`` when detouring. A recovery that has backed off hands over to a detour at once.
 
 The governor (:mod:`~pi_controller.guarded.governor`) checks whatever was chosen. The stuck
 detector watches the governed commands and the way made good along the route while seeking;

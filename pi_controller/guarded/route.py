@@ -31,16 +31,19 @@ round.
   sweep, it rises where a new wall cuts a way as surely as it falls where one opens (each sweep
   recomputes every cell from its neighbours alone), and a cycle costs the same whatever the
   map.
-- **Aim.** The goal itself, unless the vehicle is on a detour: one starts when the straight
-  segment to the goal, priced cell by cell at the same costs, is dearer than ``detour_share``
-  times the field's best way plus ``detour_extra_m`` (a trap, a wall across, a pocket of
-  clutter: while the straight way is about as good as any, even through a crowded small room,
-  the steering passes what is in it, as without a route), and ends when it is back within
-  ``leave_share`` times it plus ``leave_extra_m``. On a detour, from the vehicle's cell,
-  steepest descent of V for up to ``aim_m``; the aim is the farthest of the descent's end
-  (the goal if it reaches it), middle and first cell that the straight segment from the
-  vehicle reaches without crossing a cell within ``block_m`` of a remembered one. An aim is
-  held for ``aim_hold_s`` while it stays in sight and farther than ``aim_reached_m`` (the
+- **Aim.** The goal itself, unless the vehicle is on a detour. Detours start only within
+  ``armed_s`` of :meth:`Route.arm` (the stuck watch has fired: the steering alone has failed
+  here; started unprompted, a detour round the smeared arcs of a small room or round where a
+  mover was costs more than it saves): one starts when the straight segment to the goal crosses
+  a cell within ``block_m`` of a remembered one and, priced cell by cell at the same costs, is
+  dearer than ``detour_share`` times the field's best way plus ``detour_extra_m`` (a trap, a
+  wall across, a pocket of clutter: while the straight way is about as good as any, even through
+  a crowded small room, the steering passes what is in it, as without a route), and ends when it
+  is back within ``leave_share`` times it plus ``leave_extra_m``. On a detour, from the
+  vehicle's cell, steepest descent of V for up to ``aim_m``; the aim is the farthest of the
+  descent's end (the goal if it reaches it), middle and first cell that the straight segment
+  from the vehicle reaches without crossing a cell within ``block_m`` of a remembered one. An
+  aim is held for ``aim_hold_s`` while it stays in sight and farther than ``aim_reached_m`` (the
   field moves a little every cycle; the steering should not chase it).
 
 All positions are world frame, metres; times seconds.
