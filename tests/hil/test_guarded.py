@@ -55,14 +55,7 @@ def test_guarded_reaches_every_shipped_goal_without_contact_under_the_field_prof
     assert summary["bad_lines"] == 0
 
 
-FLIP_UNSOLVED = ("thesis_lab_3",)
-"""Left out with ``flip=0.01``: the dropped frames send the vehicle the right-hand way round
-the first box, where it stalls before the 0.335 m gap until the 30 s limit (no contact; over
-the pty the outcome also depends on the wall-clock boot, so it is no stable expected failure).
-pi_controller/guarded/README.md lists it among the open cases."""
-
-
-@pytest.mark.parametrize("scenario", [s for s in SCENARIOS + THESIS_LAB if s not in FLIP_UNSOLVED])
+@pytest.mark.parametrize("scenario", SCENARIOS + THESIS_LAB)
 def test_guarded_reaches_every_shipped_goal_with_one_percent_of_bytes_corrupted(
         tmp_path, scenario: str) -> None:
     summary = sim(tmp_path, scenario, "--fault", "flip=0.01")
