@@ -61,9 +61,8 @@ from pi_controller.guarded.evidence_grid import EvidenceGrid, shifted
 from pi_controller.guarded.geometry import VehicleGeometry
 
 _DIAGONAL = math.sqrt(2.0)
-_STEPS = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
-          (1, 1, _DIAGONAL), (1, -1, _DIAGONAL), (-1, 1, _DIAGONAL), (-1, -1, _DIAGONAL))
-"""The 8 neighbours (di, dj) of a cell and the step to each, in cells."""
+_NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+"""The 8 neighbours (di, dj) of a cell."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -410,7 +409,7 @@ class Route:
         while len(path) < steps and self._inside(i, j) and (i, j) != goal:
             row, col = i + 1 - lo_i, j + 1 - lo_j
             here = block[row][col]
-            lowest, di, dj = min((block[row + di][col + dj], di, dj) for di, dj, _ in _STEPS)
+            lowest, di, dj = min((block[row + di][col + dj], di, dj) for di, dj in _NEIGHBOURS)
             if not lowest < here:
                 break
             i, j = i + di, j + dj

@@ -2,8 +2,11 @@
 
 Two tests, either of which calls for a recovery:
 
-- **no progress:** the distance to the goal has not fallen by ``min_progress_m`` below its best
-  value for ``window_s`` seconds (a vehicle pressed on a box corner, or circling);
+- **no progress:** the way still to go has not fallen by ``min_progress_m`` below its best
+  value for ``window_s`` seconds (a vehicle pressed on a box corner, or circling). The
+  navigator gives it as the route makes the way good (:meth:`Route.gain
+  <pi_controller.guarded.route.Route.gain>`): towards the goal in a straight line, or down the
+  route's field on a detour, so leaving a U the long way round counts as progress;
 - **oscillation:** the turn command (ωr − ωl, rad/s) changed sign ``max_flips`` times within
   ``flip_window_s`` seconds, counting only turns of at least ``min_turn_radps`` (the left/right
   dither in front of an obstacle that the thesis' switch can fall into).
@@ -56,8 +59,8 @@ class StuckDetector:
 
     def update(self, t_s: float, goal_distance_m: float, wr_radps: float,
                wl_radps: float) -> StuckReason | None:
-        """Take one cycle (time s, goal distance m, the wheel command rad/s sent); the reason
-        if the vehicle is stuck, else ``None``."""
+        """Take one cycle (time s, the way still to go m, the wheel command rad/s sent); the
+        reason if the vehicle is stuck, else ``None``."""
         p = self.params
         if self._best_s is None:
             self._best_s = t_s
