@@ -172,6 +172,8 @@ def test_bad_settings_are_refused():
         RouteParams(cell_m=2.0)
     with pytest.raises(ValueError, match="sweeps_per_cycle"):
         RouteParams(sweeps_per_cycle=0)
+    with pytest.raises(ValueError, match="whole number of the evidence grid's cells"):
+        Route(G, EvidenceGrid(G), RouteParams(cell_m=0.07))
 
 
 def test_every_cost_is_finite_so_a_smeared_gap_stays_a_way(rect):
