@@ -57,6 +57,7 @@ import numpy as np
 from hil_emulator.params import ParameterError, check, param
 from hil_emulator.plant_port import MM_PER_ECHO_US, NO_ECHO_PULSE_US, Echo
 from hil_emulator.sonar import Acoustics, SonarParams
+from hil_emulator.vehicle import VehicleParams
 from hil_emulator.world import World
 
 RANGERS = ("left", "front", "right")
@@ -92,7 +93,7 @@ def side_mounts(footprint_width_m: float) -> tuple[Mount, Mount]:
     return Mount(0.0, half, 90.0), Mount(0.0, -half, -90.0)
 
 
-_CH3_SIDE_LEFT, _CH3_SIDE_RIGHT = side_mounts(0.45)  # the ch3 profile's footprint width
+_CH3_SIDE_LEFT, _CH3_SIDE_RIGHT = side_mounts(VehicleParams().footprint_width_m)  # ch3's body
 
 
 @dataclass(frozen=True)
@@ -334,9 +335,9 @@ class Rangers:
         faults: SensorFaults,
     ) -> int | None:
         """What ranger ``index`` (0 left, 1 front, 2 right, 3 side_left, 4 side_right) measures
-        at time ``t`` (s) from
-        vehicle pose (m, m, rad, world frame): mm, or None for no echo; kept as its latest
-        reading and truth. Faults apply (an echo line held high reads None here)."""
+        at time ``t`` (s) from vehicle pose (m, m, rad, world frame): mm, or None for no echo;
+        kept as its latest reading and truth. Faults apply (an echo line held high reads None
+        here)."""
         name = self.names[index]
         mx, my, myaw = self._mounts[index]
         c, s = math.cos(theta), math.sin(theta)
