@@ -1,7 +1,9 @@
 # The vehicle firmware built with the Debian AVR toolchain (what CI uses; PlatformIO users see
-# platformio.ini). `make` builds both boards, prints flash/RAM of each and checks the size
-# budget; `make native-test` builds and runs the host tests; `make simavr` builds the simavr
-# scenario harness and the firmware-in-the-loop harness. Everything lands under build/.
+# platformio.ini). `make` builds both boards, each as the three-ranger vehicle (uno, mega) and
+# with the side ranger pair (uno-side, mega-side: UGV_SIDE_RANGERS=1), prints flash/RAM of each
+# and checks the size budget; `make native-test` builds and runs the host tests of both
+# variants; `make simavr` builds the simavr scenario harness and the firmware-in-the-loop
+# harness. Everything lands under build/.
 #
 # apt-get install -y --no-install-recommends gcc-avr avr-libc arduino-core-avr \
 #     simavr libsimavr-dev libelf-dev doctest-dev
@@ -41,7 +43,7 @@ CORE_S   := $(wildcard $(CORE_DIR)/*.S)
 
 OPT      := -Os -flto -ffunction-sections -fdata-sections
 DEFS      = -mmcu=$(MCU) -DF_CPU=16000000L -DARDUINO=10807 -DARDUINO_ARCH_AVR -D$(BOARD_DEF) \
-            -DDECIMAL_DIG=__DECIMAL_DIG__ -DSERIAL_TX_BUFFER_SIZE=128 $(CPPFLAGS_EXTRA)
+            -DDECIMAL_DIG=__DECIMAL_DIG__ -DSERIAL_TX_BUFFER_SIZE=128 $(OPTION_DEFS) $(CPPFLAGS_EXTRA)
 INCS      = -I$(CORE_DIR) -I$(ARDUINO_AVR)/variants/$(VARIANT) -I$(WIRE_DIR) -Isrc
 CXXSTD   := -std=gnu++14 -fno-exceptions -fno-threadsafe-statics -fno-rtti
 # Our sources: every warning is an error. The Arduino core and Wire are not ours: they build
@@ -49,17 +51,23 @@ CXXSTD   := -std=gnu++14 -fno-exceptions -fno-threadsafe-statics -fno-rtti
 OUR_WARN := -Wall -Wextra -Werror
 CORE_WARN := -w
 
-.PHONY: all uno mega board native-test simavr clean
-all: uno mega
+.PHONY: all uno mega uno-side mega-side board native-test simavr clean
+all: uno mega uno-side mega-side
+
+UNO_BOARD  := MCU=atmega328p VARIANT=standard BOARD_DEF=ARDUINO_AVR_UNO \
+              FLASH_BYTES=$(UNO_FLASH_BYTES) RAM_BYTES=$(UNO_RAM_BYTES) CHECK_BUDGET=1
+MEGA_BOARD := MCU=atmega2560 VARIANT=mega BOARD_DEF=ARDUINO_AVR_MEGA2560 \
+              FLASH_BYTES=$(MEGA_FLASH_BYTES) RAM_BYTES=$(MEGA_RAM_BYTES) CHECK_BUDGET=0
+SIDE_RANGERS := OPTION_DEFS=-DUGV_SIDE_RANGERS=1
 
 uno:
-	@$(MAKE) --no-print-directory board BOARD=uno MCU=atmega328p VARIANT=standard \
-	    BOARD_DEF=ARDUINO_AVR_UNO FLASH_BYTES=$(UNO_FLASH_BYTES) RAM_BYTES=$(UNO_RAM_BYTES) \
-	    CHECK_BUDGET=1
+	@$(MAKE) --no-print-directory board BOARD=uno $(UNO_BOARD)
 mega:
-	@$(MAKE) --no-print-directory board BOARD=mega MCU=atmega2560 VARIANT=mega \
-	    BOARD_DEF=ARDUINO_AVR_MEGA2560 FLASH_BYTES=$(MEGA_FLASH_BYTES) RAM_BYTES=$(MEGA_RAM_BYTES) \
-	    CHECK_BUDGET=0
+	@$(MAKE) --no-print-directory board BOARD=mega $(MEGA_BOARD)
+uno-side:
+	@$(MAKE) --no-print-directory board BOARD=uno-side $(UNO_BOARD) $(SIDE_RANGERS)
+mega-side:
+	@$(MAKE) --no-print-directory board BOARD=mega-side $(MEGA_BOARD) $(SIDE_RANGERS)
 
 ifdef BOARD
 OUT       := $(BUILD)/$(BOARD)
@@ -112,18 +120,22 @@ $(OUT)/ugv-fw-$(BOARD).hex: $(ELF)
 	$(OBJCOPY) -O ihex -R .eeprom $< $@
 endif
 
-# Host tests: the portable modules and the doctest suite under test/test_native, with g++.
-NATIVE_OUT := $(BUILD)/native
-NATIVE_BIN := $(NATIVE_OUT)/firmware_tests
-TEST_SRCS  := $(wildcard test/test_native/*.cpp)
-TEST_HDRS  := $(wildcard test/test_native/*.h)
-$(NATIVE_BIN): $(addprefix src/,$(PORTABLE_SRCS)) $(TEST_SRCS) $(HEADERS) $(TEST_HDRS)
+# Host tests: the portable modules and the doctest suite under test/test_native, with g++,
+# once for each variant of the firmware (three rangers; with the side pair).
+NATIVE_OUT  := $(BUILD)/native
+NATIVE_BIN  := $(NATIVE_OUT)/firmware_tests
+NATIVE_SIDE := $(NATIVE_OUT)/firmware_tests_side
+TEST_SRCS   := $(wildcard test/test_native/*.cpp)
+TEST_HDRS   := $(wildcard test/test_native/*.h)
+$(NATIVE_SIDE): NATIVE_DEFS := -DUGV_SIDE_RANGERS=1
+$(NATIVE_BIN) $(NATIVE_SIDE): $(addprefix src/,$(PORTABLE_SRCS)) $(TEST_SRCS) $(HEADERS) $(TEST_HDRS)
 	@mkdir -p $(@D)
 	@test -f /usr/include/doctest/doctest.h || { echo "doctest.h missing: apt-get install -y doctest-dev"; exit 1; }
-	$(HOSTCXX) -std=c++17 -O1 -g -Wall -Wextra -Werror -Isrc -Itest/test_native \
+	$(HOSTCXX) -std=c++17 -O1 -g -Wall -Wextra -Werror $(NATIVE_DEFS) -Isrc -Itest/test_native \
 	    $(addprefix src/,$(PORTABLE_SRCS)) $(TEST_SRCS) -o $@
-native-test: $(NATIVE_BIN)
+native-test: $(NATIVE_BIN) $(NATIVE_SIDE)
 	$(NATIVE_BIN) --vectors=$(VECTORS)
+	$(NATIVE_SIDE) --vectors=$(VECTORS)
 
 # simavr harness: the scenarios of tools/simavr/smoke.c on either board's ELF.
 SIMAVR_BIN   := $(BUILD)/simavr/smoke
@@ -139,7 +151,7 @@ FIL_BIN := $(BUILD)/simavr/fil
 $(FIL_BIN): tools/simavr/fil.c tools/simavr/fil_channel.h $(SIMAVR_PARTS)
 	@mkdir -p $(@D)
 	$(HOSTCC) $(SIMAVR_FLAGS) tools/simavr/fil.c tools/simavr/parts.c -o $@ $(SIMAVR_LIBS)
-simavr: $(SIMAVR_BIN) $(FIL_BIN) uno mega
+simavr: $(SIMAVR_BIN) $(FIL_BIN) all
 
 clean:
 	rm -rf $(BUILD)

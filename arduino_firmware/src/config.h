@@ -16,6 +16,18 @@
 #define UGV_INVERT_S2 0
 #endif
 
+// The optional side ranger pair (protocol/SPEC.md, the side ranger set): 1 adds two HC-SR04s
+// looking straight out of the flanks, side_left and side_right, pinged after left, front and
+// right (one ping every 30 ms, so each ranger is read every 150 ms instead of 90 ms); the
+// firmware then speaks the side ranger message set (hello msgset 85D8, an R line before every
+// S). 0, the default, is the three-ranger vehicle (msgset EA40). Pins: board_pins.h.
+#ifndef UGV_SIDE_RANGERS
+#define UGV_SIDE_RANGERS 0
+#endif
+#if UGV_SIDE_RANGERS != 0 && UGV_SIDE_RANGERS != 1
+#error "UGV_SIDE_RANGERS is 0 (three rangers) or 1 (with the side pair)"
+#endif
+
 // Ranger defaults, changeable at run time with C,MAXRANGE,mm and C,MEDIAN,0|1.
 #ifndef UGV_RANGER_MAX_MM
 #define UGV_RANGER_MAX_MM 4000

@@ -212,15 +212,28 @@ uint8_t Firmware::status_flags() const {
     return f;
 }
 
+void Firmware::put_ranges(proto::Message& m, uint8_t first) const {
+    for (uint8_t k = 0; k < (first ? rangers::SIDE_COUNT : rangers::FORWARD_COUNT); ++k) {
+        const uint16_t mm = sweep_.reading_mm(static_cast<uint8_t>(first + k));
+        if (mm == rangers::NO_ECHO) m.set_none(static_cast<uint8_t>(1 + k));
+        else m.set_u(static_cast<uint8_t>(1 + k), mm);
+    }
+}
+
 void Firmware::send_frame() {
+    const uint32_t t_ms = hal_.millis();
+#if UGV_SIDE_RANGERS
+    // The side pair's R goes immediately before its S, with the same t_ms (SPEC.md section 2).
+    proto::Message r;
+    r.type = 'R';
+    r.set_u(0, t_ms);
+    put_ranges(r, rangers::FORWARD_COUNT);
+    send(r);
+#endif
     proto::Message m;
     m.type = 'S';
-    m.set_u(0, hal_.millis());
-    for (uint8_t i = 0; i < rangers::COUNT; ++i) {
-        const uint16_t mm = sweep_.reading_mm(i);
-        if (mm == rangers::NO_ECHO) m.set_none(static_cast<uint8_t>(1 + i));
-        else m.set_u(static_cast<uint8_t>(1 + i), mm);
-    }
+    m.set_u(0, t_ms);
+    put_ranges(m, 0);
     if (compass_ok_) m.set_u(4, heading_decideg_);
     else m.set_none(4);
     int32_t left = 0, right = 0;

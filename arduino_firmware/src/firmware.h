@@ -69,7 +69,11 @@ class Firmware {
     void send(proto::Message& m);
     void send_hello();
     void send_event(const char* code, int32_t value);
+    // The frame: its R first when built with the side rangers, then its S.
     void send_frame();
+    // Readings of the rangers from index `first` (0: the S frame's three; FORWARD_COUNT: the
+    // R line's side pair) into m's fields 1.., "-" for no echo.
+    void put_ranges(proto::Message& m, uint8_t first) const;
 
     Hal& hal_;
     proto::StreamReceiver rx_;

@@ -19,7 +19,8 @@ constexpr uint32_t UINT32_MAX_ = 0xFFFFFFFFUL;
 #define X(name, hi) {name, Kind::Hex, 0, (hi)}
 #define W(name, len) {name, Kind::Word, 1, (len)}
 
-// protocol/messages.py MESSAGE_SET, field by field, in wire order.
+// protocol/messages.py MESSAGE_SET (with SIDE_RANGES_SPEC appended in the side ranger set),
+// field by field, in wire order.
 const FieldSpec FIELDS[] PROGMEM = {
     // H (0..4)
     W("firmware", 16), W("version", 16), U("protocol", 1, 255), X("msgset", 0xFFFF),
@@ -41,6 +42,10 @@ const FieldSpec FIELDS[] PROGMEM = {
     U("token", 0, 65535),
     // C (25..26)
     W("key", 12), I32("value"),
+#if UGV_SIDE_RANGERS
+    // R (27..29), the side ranger set only
+    U("t_ms", 0, UINT32_MAX_), O("side_left_mm", 20, 4000), O("side_right_mm", 20, 4000),
+#endif
 };
 
 #undef U
@@ -53,6 +58,9 @@ const MessageSpec MESSAGES[MESSAGE_COUNT] PROGMEM = {
     {'H', Sender::Firmware, 0, 5},  {'S', Sender::Firmware, 5, 8}, {'P', Sender::Firmware, 13, 2},
     {'E', Sender::Firmware, 15, 2}, {'V', Sender::Host, 17, 4},    {'M', Sender::Host, 21, 3},
     {'X', Sender::Host, 24, 0},     {'I', Sender::Host, 24, 1},    {'C', Sender::Host, 25, 2},
+#if UGV_SIDE_RANGERS
+    {'R', Sender::Firmware, 27, 3},
+#endif
 };
 
 const FieldSpec SEQ_FIELD = {"seq", Kind::Unsigned, 0, 65535};

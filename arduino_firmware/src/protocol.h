@@ -2,17 +2,23 @@
 // one line. No heap, no String: a Message is a fixed-size value and every buffer is bounded.
 // The same table and rules as the Python reference (protocol/messages.py, fields.py,
 // codec.py); the native tests replay every golden vector of protocol/vectors.txt through it.
+// The message set is the base one, or with the side rangers (config.h UGV_SIDE_RANGERS) the
+// side ranger set: the base set with R appended (SPEC.md section 2), as protocol.BASE and
+// protocol.WITH_SIDE_RANGERS.
 #pragma once
 
 #include <stddef.h>
 #include <stdint.h>
+
+#include "config.h"
 
 namespace proto {
 
 constexpr uint8_t MAX_LINE_BYTES = 80;                 // longest line, terminator included
 constexpr uint8_t MAX_CONTENT = MAX_LINE_BYTES - 1;    // bytes before the LF (CR not counted)
 constexpr uint8_t PROTOCOL_VERSION = 1;
-constexpr uint16_t MESSAGE_SET_HASH = 0xEA40;          // CRC-16 of the message-set signature
+// CRC-16 of the message-set signature: EA40 for the base set, 85D8 with the side rangers.
+constexpr uint16_t MESSAGE_SET_HASH = UGV_SIDE_RANGERS ? 0x85D8 : 0xEA40;
 constexpr uint8_t MAX_FIELDS = 8;                      // S has the most fields (after seq)
 constexpr uint8_t MAX_WORDS = 2;                       // H and V carry two words
 constexpr uint8_t MAX_WORD_LEN = 16;
@@ -53,7 +59,7 @@ struct MessageSpec {
     uint8_t field_count;  // fields after seq
 };
 
-constexpr uint8_t MESSAGE_COUNT = 9;
+constexpr uint8_t MESSAGE_COUNT = UGV_SIDE_RANGERS ? 10 : 9;
 // Copies of the table entries (the table lives in flash on the AVR). False if out of range.
 bool message_spec(uint8_t index, MessageSpec& out);
 bool message_spec_by_type(char type, MessageSpec& out);

@@ -4,7 +4,8 @@
 // widths into distances. The native tests run it against a simulated clock.
 //
 // Timing (SPEC.md section 5): one ping every 30 ms (>= 29 ms, so late echoes of one ranger are
-// not heard by the next), left, front, right: a sweep takes 90 ms (11 Hz). After a trigger the
+// not heard by the next), left, front, right: a sweep takes 90 ms (11 Hz); built with the side
+// pair (config.h UGV_SIDE_RANGERS), left, front, right, side_left, side_right: 150 ms (6.7 Hz). After a trigger the
 // echo must rise within RISE_TIMEOUT_US and fall within the echo time of the maximum range
 // (4 m => 23.5 ms at 340 m/s); otherwise the reading is "no echo". 5 + 23.5 < 30 ms, so one
 // measurement always ends before the next ping. An echo line already high when its ranger is
@@ -19,9 +20,13 @@
 
 #include <stdint.h>
 
+#include "config.h"
+
 namespace rangers {
 
-constexpr uint8_t COUNT = 3;  // 0 left, 1 front, 2 right
+constexpr uint8_t FORWARD_COUNT = 3;  // 0 left, 1 front, 2 right: the S frame's three
+constexpr uint8_t SIDE_COUNT = UGV_SIDE_RANGERS ? 2 : 0;  // 3 side_left, 4 side_right: the R line
+constexpr uint8_t COUNT = FORWARD_COUNT + SIDE_COUNT;     // in ping order
 constexpr uint16_t NO_ECHO = 0;
 constexpr uint16_t MIN_MM = 20;
 constexpr uint16_t MAX_MM = 4000;
@@ -65,7 +70,11 @@ class Sweep {
     // measurements when the filter is on (no echo sorts above every distance).
     uint16_t reading_mm(uint8_t i) const;
     bool fault(uint8_t i) const { return fault_[i]; }
-    bool any_fault() const { return fault_[0] || fault_[1] || fault_[2]; }
+    bool any_fault() const {
+        for (bool f : fault_)
+            if (f) return true;
+        return false;
+    }
     bool measuring() const { return state_ != State::Idle; }
     uint16_t max_range_mm() const { return max_range_mm_; }
 

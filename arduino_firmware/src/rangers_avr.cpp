@@ -19,6 +19,33 @@ struct Capture {
 
 volatile Capture capture;
 
+// The body of a group's pin-change ISR: `pins` is its port read at entry, `pcmsk` its mask
+// register. Only the armed line is enabled, so an interrupt of this group is that line's.
+__attribute__((always_inline)) inline void on_echo_change(uint8_t pins, volatile uint8_t& pcmsk) {
+    const uint8_t level = pins & capture.mask;
+    if (level == capture.last) return;
+    capture.last = level;
+    // An echo is a rise, then a fall: anything else (a fall first, a third edge) is a floating
+    // or noisy line. Stop listening to it until the next trigger.
+    if (++capture.edges > rangers::ECHO_EDGES || (capture.edges == 1) != (level != 0)) {
+        capture.echo.noisy = true;
+        pcmsk = 0;
+        return;
+    }
+    const uint32_t now = micros();
+    if (level) {
+        capture.echo.rose = true;
+        capture.echo.rise_us = now;
+    } else {
+        capture.echo.fell = true;
+        capture.echo.fall_us = now;
+    }
+}
+
+static_assert(sizeof PIN_TRIG == rangers::COUNT && sizeof PIN_ECHO == rangers::COUNT &&
+                  sizeof ECHO_PCINT_BIT == rangers::COUNT,
+              "board_pins.h: one trigger, echo and PCINT bit per ranger");
+
 }  // namespace
 
 void begin() {
@@ -32,6 +59,11 @@ void begin() {
     UGV_ECHO_PCMSK = 0;
     PCIFR = _BV(UGV_ECHO_PCIE);
     PCICR |= _BV(UGV_ECHO_PCIE);
+#ifdef UGV_ECHO2_PCINT_VECT
+    UGV_ECHO2_PCMSK = 0;
+    PCIFR = _BV(UGV_ECHO2_PCIE);
+    PCICR |= _BV(UGV_ECHO2_PCIE);
+#endif
 }
 
 bool echo_high(uint8_t i) { return digitalRead(PIN_ECHO[i]) == HIGH; }
@@ -39,9 +71,21 @@ bool echo_high(uint8_t i) { return digitalRead(PIN_ECHO[i]) == HIGH; }
 void trigger(uint8_t i) {
     const uint8_t mask = static_cast<uint8_t>(1u << ECHO_PCINT_BIT[i]);
     noInterrupts();
+#ifdef UGV_ECHO2_PCINT_VECT
+    // Two groups: arm the line in its own, silence the other, and drop a change either flagged
+    // before (it belongs to the line armed until now, and the same bit of the other port would
+    // read as this line's edge).
+    const bool second = i >= ECHO2_FIRST;
+    UGV_ECHO_PCMSK = second ? 0 : mask;
+    UGV_ECHO2_PCMSK = second ? mask : 0;
+    PCIFR = _BV(UGV_ECHO_PCIE) | _BV(UGV_ECHO2_PCIE);
+    capture.mask = mask;
+    capture.last = (second ? UGV_ECHO2_PIN_REG : UGV_ECHO_PIN_REG) & mask;
+#else
     UGV_ECHO_PCMSK = mask;
     capture.mask = mask;
     capture.last = UGV_ECHO_PIN_REG & mask;
+#endif
     capture.edges = 0;
     capture.echo.rose = false;
     capture.echo.fell = false;
@@ -71,24 +115,7 @@ rangers::Echo take_edges() {
 
 }  // namespace ranger_pins
 
-ISR(UGV_ECHO_PCINT_VECT) {
-    using ranger_pins::capture;
-    const uint8_t level = UGV_ECHO_PIN_REG & capture.mask;
-    if (level == capture.last) return;
-    capture.last = level;
-    // An echo is a rise, then a fall: anything else (a fall first, a third edge) is a floating
-    // or noisy line. Stop listening to it until the next trigger.
-    if (++capture.edges > rangers::ECHO_EDGES || (capture.edges == 1) != (level != 0)) {
-        capture.echo.noisy = true;
-        UGV_ECHO_PCMSK = 0;
-        return;
-    }
-    const uint32_t now = micros();
-    if (level) {
-        capture.echo.rose = true;
-        capture.echo.rise_us = now;
-    } else {
-        capture.echo.fell = true;
-        capture.echo.fall_us = now;
-    }
-}
+ISR(UGV_ECHO_PCINT_VECT) { ranger_pins::on_echo_change(UGV_ECHO_PIN_REG, UGV_ECHO_PCMSK); }
+#ifdef UGV_ECHO2_PCINT_VECT
+ISR(UGV_ECHO2_PCINT_VECT) { ranger_pins::on_echo_change(UGV_ECHO2_PIN_REG, UGV_ECHO2_PCMSK); }
+#endif

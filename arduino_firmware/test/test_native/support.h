@@ -35,7 +35,7 @@ class FakeHal final : public Hal {
     int32_t enc_left = 0, enc_right = 0;
     uint32_t enc_errors = 0;
     std::vector<uint16_t> stored_boot_counts;  // every EEPROM write of the boot counter
-    bool echo_level[3] = {false, false, false};
+    bool echo_level[rangers::COUNT] = {};  // per ranger, in ping order
     std::vector<int> triggers;
     rangers::Echo edges = {};
 

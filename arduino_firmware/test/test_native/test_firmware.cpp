@@ -47,7 +47,9 @@ TEST_CASE("boot: hello first, pulses idle, failsafe set, frames at 50 Hz") {
     Firmware fw(hal);
     fw.begin(12, false);
     REQUIRE(hal.tx.size() == 1);
-    CHECK(hal.tx[0] == "$H,0,ugv-fw,1.0.0,1,EA40,12*93EA\n");
+    // protocol.encode(Hello(0, "ugv-fw", "1.0.0", 1, msgset, 12)) in Python, for either set
+    CHECK(hal.tx[0] == (UGV_SIDE_RANGERS ? "$H,0,ugv-fw,1.0.0,1,85D8,12*26F9\n"
+                                         : "$H,0,ugv-fw,1.0.0,1,EA40,12*93EA\n"));
     CHECK(hal.pulse_s1 == 1500);
     CHECK(hal.pulse_s2 == 1500);
     run(fw, hal, 1000);
@@ -206,7 +208,8 @@ TEST_CASE("rangers through the core: triggers every 30 ms, distances in the fram
     const uint32_t t0 = uint32_t(hal.now_us);
     hal.edges = {true, true, t0 + 450, t0 + 450 + 5000, false};
     run(fw, hal, 100);
-    CHECK(hal.triggers == std::vector<int>{0, 1, 2, 0});
+    // left, front, right, then left again, or side_left with the side pair
+    CHECK(hal.triggers == std::vector<int>{0, 1, 2, 3 % rangers::COUNT});
     const proto::Message s = decode(of_type(hal, 'S').back());
     CHECK(s.u(1) == 850);
     CHECK(s.is_none(2));
@@ -214,6 +217,55 @@ TEST_CASE("rangers through the core: triggers every 30 ms, distances in the fram
     hal.echo_level[1] = true;  // front stuck high
     run(fw, hal, 100);
     CHECK((decode(of_type(hal, 'S').back()).u(7) & flags::RANGER_FAULT) != 0);
+}
+
+TEST_CASE("the side pair: an R immediately before every S with its t_ms; none without the pair") {
+    FakeHal hal;
+    Firmware fw(hal);
+    fw.begin(0, false);
+    // 200 ms, one pass every 100 us: side_left (ranger 3) hears 2824 us = 480 mm at each of
+    // its pings, every other ranger hears nothing.
+    for (int pass = 0; pass < 2000; ++pass) {
+        const size_t pinged = hal.triggers.size();
+        fw.poll();
+        if (hal.triggers.size() > pinged && hal.triggers.back() == 3) {
+            const uint32_t t0 = uint32_t(hal.now_us);
+            hal.edges = {true, true, t0 + 450, t0 + 450 + 2824, false};
+        }
+        hal.now_us += 100;
+    }
+    const auto frames = of_type(hal, 'S');
+    REQUIRE(frames.size() == 10);
+#if UGV_SIDE_RANGERS
+    CHECK(hal.triggers == std::vector<int>{0, 1, 2, 3, 4, 0, 1});  // 30 ms apart from boot
+    CHECK(of_type(hal, 'R').size() == frames.size());
+    int with_reading = 0;
+    for (size_t j = 1; j < hal.tx.size(); ++j) {
+        if (hal.tx[j][1] != 'S') continue;
+        const proto::Message s = decode(hal.tx[j]);
+        REQUIRE(hal.tx[j - 1][1] == 'R');
+        const proto::Message r = decode(hal.tx[j - 1]);
+        CHECK(r.seq == uint16_t(s.seq - 1));
+        CHECK(r.u(0) == s.u(0));
+        CHECK(r.is_none(2));  // side_right heard nothing
+        // side_left: no reading until its first echo (90 ms after boot) has ended
+        if (!r.is_none(1)) {
+            CHECK(r.u(1) == 480);
+            ++with_reading;
+        }
+    }
+    CHECK(with_reading >= 5);
+    CHECK((decode(frames.back()).u(7) & flags::RANGER_FAULT) == 0);
+    hal.echo_level[4] = true;  // side_right stuck high: its fault shows in the S
+    run(fw, hal, 160);
+    CHECK((decode(of_type(hal, 'S').back()).u(7) & flags::RANGER_FAULT) != 0);
+    CHECK(decode(of_type(hal, 'R').back()).is_none(2));
+    CHECK(decode(of_type(hal, 'R').back()).is_none(1));  // side_left heard nothing at 240 ms
+#else
+    CHECK(hal.triggers == std::vector<int>{0, 1, 2, 0, 1, 2, 0});
+    CHECK(of_type(hal, 'R').empty());
+    CHECK(hal.tx.size() == frames.size() + 1);  // the hello and the frames, nothing else
+#endif
 }
 
 TEST_CASE("watchdog reset: E,WDT,1 after the hello and the flag in every frame") {

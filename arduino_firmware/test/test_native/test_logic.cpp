@@ -81,9 +81,17 @@ const rangers::Echo NONE = {false, false, 0, 0, false};
 rangers::Echo rise(uint32_t t) { return {true, false, t, 0, false}; }
 rangers::Echo fall(uint32_t t) { return {false, true, 0, t, false}; }
 rangers::Echo pulse(uint32_t a, uint32_t b) { return {true, true, a, b, false}; }
+
+// The next slot, 30 ms on: its ranger pinged, nothing heard (a clean "no echo").
+void ping_silent(rangers::Sweep& sw, uint32_t& t) {
+    t += rangers::PING_INTERVAL_US;
+    REQUIRE(sw.start(t, false));
+    sw.poll(t + 6000, NONE);
+    REQUIRE_FALSE(sw.measuring());
+}
 }  // namespace
 
-TEST_CASE("ranger sweep: L, F, R one every 30 ms, distances from echo widths") {
+TEST_CASE("ranger sweep: L, F, R (then the side pair) one every 30 ms, distances from echo widths") {
     rangers::Sweep sw;
     uint32_t t = 1000000;
     sw.begin(t, 4000, false);
@@ -118,9 +126,35 @@ TEST_CASE("ranger sweep: L, F, R one every 30 ms, distances from echo widths") {
     CHECK(sw.reading_mm(2) == rangers::NO_ECHO);
     CHECK_FALSE(sw.any_fault());
 
+    // Built with the side pair: side_left, side_right next, 2824 us = 480 mm each.
+    for (uint8_t i = rangers::FORWARD_COUNT; i < rangers::COUNT; ++i) {
+        t += 30000;
+        CHECK(sw.next() == i);
+        CHECK(sw.start(t, false));
+        sw.poll(t + 4000, pulse(t + 450, t + 450 + 2824));
+        CHECK(sw.reading_mm(i) == 480);
+    }
+
     t += 30000;
-    CHECK(sw.next() == 0);  // the sweep starts over: 90 ms, 11 Hz
+    CHECK(sw.next() == 0);  // the sweep starts over: 90 ms (11 Hz), 150 ms with the side pair
     CHECK(sw.reading_mm(0) == 850);  // held between pings
+}
+
+TEST_CASE("ranger: a line stuck high faults that ranger only, whichever it is") {
+    for (uint8_t stuck = 0; stuck < rangers::COUNT; ++stuck) {
+        rangers::Sweep sw;
+        uint32_t t = 0;
+        sw.begin(t, 4000, false);
+        for (uint8_t i = 0; i < rangers::COUNT; ++i) {
+            REQUIRE(sw.next() == i);
+            CHECK(sw.start(t, i == stuck) == (i != stuck));
+            sw.poll(t + 6000, NONE);
+            t += rangers::PING_INTERVAL_US;
+        }
+        for (uint8_t i = 0; i < rangers::COUNT; ++i) CHECK(sw.fault(i) == (i == stuck));
+        CHECK(sw.any_fault());
+        CHECK(sw.reading_mm(stuck) == rangers::NO_ECHO);
+    }
 }
 
 TEST_CASE("ranger: no rise at all is no echo; a line stuck high is a fault") {
@@ -139,12 +173,8 @@ TEST_CASE("ranger: no rise at all is no echo; a line stuck high is a fault") {
     CHECK(sw.fault(1));
     CHECK(sw.any_fault());
     CHECK(sw.reading_mm(1) == rangers::NO_ECHO);
-    t += 90000;
-    sw.start(t - 60000, false);  // right, then left
-    sw.poll(t - 60000 + 6000, NONE);
-    sw.start(t - 30000, false);
-    sw.poll(t - 30000 + 6000, NONE);
-    CHECK(sw.next() == 1);
+    while (sw.next() != 1) ping_silent(sw, t);  // right (and the side pair), then left
+    t += 30000;
     CHECK(sw.start(t, false));  // line low again: the fault holds until the measurement ends
     CHECK(sw.fault(1));
     sw.poll(t + 6000, NONE);  // ended cleanly (no echo): fault cleared
@@ -171,16 +201,12 @@ TEST_CASE("ranger: median of three, no echo above every distance") {
     sw.begin(0, 4000, true);
     uint32_t t = 0;
     auto measure_left = [&](uint32_t width_us) {
-        // left is pinged every third slot
+        // left is pinged in one slot of every rangers::COUNT
         REQUIRE(sw.next() == 0);
         sw.start(t, false);
         if (width_us) sw.poll(t + 1000, pulse(t + 500, t + 500 + width_us));
         else sw.poll(t + 6000, NONE);
-        for (int k = 0; k < 2; ++k) {
-            t += 30000;
-            sw.start(t, false);
-            sw.poll(t + 6000, NONE);
-        }
+        while (sw.next() != 0) ping_silent(sw, t);
         t += 30000;
     };
     measure_left(5000);   // 850
@@ -228,12 +254,13 @@ TEST_CASE("ranger: an edge timestamped after the pass began is not a timeout") {
     sw.poll(t + 5600, fall(t + 5450));
     CHECK(sw.reading_mm(2) == 850);
 
-    // A timestamp newer than now does not stretch the rise window either.
+    // A timestamp newer than now does not stretch the rise window either (the fourth ping:
+    // left again, or side_left with the side pair).
     t += 30000;
     CHECK(sw.start(t, false));
     sw.poll(t + 5001, NONE);
     CHECK_FALSE(sw.measuring());
-    CHECK(sw.reading_mm(0) == rangers::NO_ECHO);
+    CHECK(sw.reading_mm(3 % rangers::COUNT) == rangers::NO_ECHO);
 }
 
 TEST_CASE("ranger conversion at 340 m/s") {
@@ -264,6 +291,8 @@ TEST_CASE("ranger: a floating echo line (a third edge, a rise too soon, a fall f
     sweep.poll(t + 600, rangers::Echo{true, true, t + 400, t + 300, false});
     CHECK(sweep.reading_mm(2) == rangers::NO_ECHO);
     CHECK(sweep.fault(2));
+    // The side pair, if built with it: clean no echoes.
+    while (sweep.next() != 0) ping_silent(sweep, t);
     // Left again, a clean echo 450 us after the trigger: its fault clears, the others stay.
     t += rangers::PING_INTERVAL_US;
     REQUIRE(sweep.next() == 0);

@@ -5,6 +5,7 @@
 
 #include "crc16.h"
 #include "doctest_include.h"
+#include "line_reader.h"
 #include "protocol.h"
 #include "support.h"
 
@@ -66,14 +67,67 @@ TEST_CASE("CRC-16/CCITT-FALSE: check value and the spec's worked example") {
     CHECK(crc16::compute(all.data(), all.size()) == crc_bitwise(all));
 }
 
-TEST_CASE("the C++ message table hashes to the protocol's EA40") {
+TEST_CASE("the C++ message table hashes to the protocol's EA40, or 85D8 with the side pair") {
     char sig[1024];
     const size_t n = proto::message_set_signature(sig, sizeof sig);
     REQUIRE(n > 0);
-    CHECK(std::string(sig, 3) == "v1;");
+    const std::string signature(sig, n);
+    CHECK(signature.substr(0, 3) == "v1;");
     CHECK(crc16::compute(sig, n) == proto::MESSAGE_SET_HASH);
-    CHECK(proto::MESSAGE_SET_HASH == 0xEA40);
     CHECK(proto::PROTOCOL_VERSION == 1);
+    // SPEC.md section 4: the side ranger set is the base signature with R appended.
+    const std::string r = ";R=t_ms:u0..4294967295,side_left_mm:o20..4000,side_right_mm:o20..4000";
+    const std::string base = signature.substr(0, signature.size() - (UGV_SIDE_RANGERS ? r.size() : 0));
+    CHECK(crc16::compute(base.data(), base.size()) == 0xEA40);
+#if UGV_SIDE_RANGERS
+    CHECK(proto::MESSAGE_SET_HASH == 0x85D8);
+    CHECK(signature.substr(base.size()) == r);
+#else
+    CHECK(proto::MESSAGE_SET_HASH == 0xEA40);
+    CHECK(signature.find(";R=") == std::string::npos);
+#endif
+}
+
+TEST_CASE("R: the side pair's line in the side ranger set, an unknown type in the base set") {
+    const std::string example = "$R,99,60000,480,-*4B1A";  // SPEC.md section 2, R
+    proto::Message m;
+    const proto::Reason reason = proto::decode(example.data(), example.size(), m);
+#if UGV_SIDE_RANGERS
+    REQUIRE(reason == proto::Reason::Ok);
+    CHECK(describe(m) == "R seq=99 t_ms=60000 side_left_mm=480 side_right_mm=-");
+    CHECK(encode(m) == example + "\n");
+
+    proto::Message r;  // as Firmware::send_frame fills it
+    r.type = 'R';
+    r.seq = 99;
+    r.set_u(0, 60000);
+    r.set_u(1, 480);
+    r.set_none(2);
+    CHECK(encode(r) == example + "\n");
+    proto::Message widest;
+    widest.type = 'R';
+    widest.seq = 65535;
+    widest.set_u(0, 4294967295u);
+    widest.set_u(1, 4000);
+    widest.set_u(2, 4000);
+    // protocol.codec_for(WITH_SIDE_RANGERS).encode(SideRanges(65535, 4294967295, 4000, 4000))
+    CHECK(encode(widest) == "$R,65535,4294967295,4000,4000*A894\n");
+    CHECK(encode(widest).size() == 35);  // SPEC.md section 6: R and S together 107 bytes at most
+    widest.set_u(1, 19);  // below 20 mm
+    CHECK(encode(widest).empty());
+    // The host never sends R: a receiver of host lines counts it as the wrong direction.
+    proto::StreamReceiver rx(proto::Sender::Host);
+    proto::Message got;
+    proto::StreamReceiver::Result last = proto::StreamReceiver::Result::Pending;
+    for (char c : example + "\n") last = rx.feed(static_cast<uint8_t>(c), got);
+    CHECK(last == proto::StreamReceiver::Result::Bad);
+    CHECK(rx.reason() == proto::Reason::Direction);
+#else
+    CHECK(reason == proto::Reason::UnknownType);  // SPEC.md section 2: like any type of no set
+    proto::Message r;
+    r.type = 'R';
+    CHECK(encode(r).empty());
+#endif
 }
 
 TEST_CASE("encode: the firmware's own lines") {
