@@ -2,7 +2,8 @@
 by a small world peer speaking the channel of CHANNEL.md over a socketpair, and a controller on
 the pty speaking the wire protocol: distances, heading and encoder positions from the world
 reach the frames; the pulse widths commanded over the pty reach the world; the failsafe trips
-after the firmware's own 250 ms; a compass fault is a NACK and shows in the frames.
+after the firmware's own 250 ms; a compass fault is a NACK and shows in the frames. The side
+ranger build of both boards: the world's side pair reaches the R line before every S.
 """
 
 import itertools
@@ -18,13 +19,24 @@ import pytest
 import serial
 from fw_tools import BOARDS, FIRMWARE, make
 
-from protocol import Hello, Motor, SensorFrame, StreamDecoder, encode
-from protocol.messages import Sender, Status, types_sent_by
+from protocol import (
+    BASE,
+    WITH_SIDE_RANGERS,
+    Hello,
+    MessageSet,
+    Motor,
+    SensorFrame,
+    SideRanges,
+    StreamDecoder,
+    encode,
+)
+from protocol.messages import Sender, Status
 
-WORLD = struct.Struct("<I3HHIiiII")   # world -> harness, 32 bytes (CHANNEL.md)
+WORLD = struct.Struct("<I3HHIiiI2H")  # world -> harness, 32 bytes (CHANNEL.md)
 OUT = struct.Struct("<IIQ2I2IHHI")    # harness -> world, 40 bytes
 STEP_US = 1000
 RANGES_MM = (850, 1200, 0)            # 0: nothing heard
+SIDE_RANGES_MM = (480, 0)             # side_left, side_right
 HEADING_DECIDEG = 900
 ENC_FROM, ENC_TO = 300, 1300          # steps during which the wheels turn
 ENC_PER_STEP = (2, -1)                # counts per step, left and right
@@ -37,6 +49,7 @@ STEPS = 2100
 class Outcome:
     frames: list[SensorFrame]
     hellos: list[Hello]
+    lines: list[object]          # every message the firmware sent, in order
     out: list[tuple[int, ...]]   # every output record
     last_command_t_us: int
     wall_s: float
@@ -47,19 +60,24 @@ def world_at(step: int) -> bytes:
     left, right = (n * turning for n in ENC_PER_STEP)
     compass = 0 if step >= COMPASS_FAULT_STEP else 1
     stop = 1 if step == STEPS - 1 else 0
-    return WORLD.pack(step, *RANGES_MM, HEADING_DECIDEG, compass, left, right, stop, 0)
+    return WORLD.pack(step, *RANGES_MM, HEADING_DECIDEG, compass, left, right, stop,
+                      *SIDE_RANGES_MM)
 
 
-def run_fil(fil: Path, elf: Path, board: str, link: Path, pacing: str, steps: int) -> Outcome:
+def run_fil(fil: Path, elf: Path, board: str, link: Path, pacing: str, steps: int,
+            messages: MessageSet = BASE) -> Outcome:
+    """Run the ELF in the loop for `steps` steps, answering every frame as a controller would;
+    `messages`: the set the firmware speaks (the side ranger build's: WITH_SIDE_RANGERS)."""
     ours, theirs = socket.socketpair()
     proc = subprocess.Popen([str(fil), str(elf), "--board", board, "--link", str(link),
                              "--world-fd", str(theirs.fileno()), "--step-us", str(STEP_US),
                              "--pacing", pacing], pass_fds=[theirs.fileno()],
                             stderr=subprocess.PIPE)
     theirs.close()
-    decoder = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+    decoder = StreamDecoder(accept=messages.types_sent_by(Sender.FIRMWARE), messages=messages)
     frames: list[SensorFrame] = []
     hellos: list[Hello] = []
+    lines: list[object] = []
     out: list[tuple[int, ...]] = []
     seq, last_command_t_us = 0, 0
     start = time.monotonic()
@@ -72,6 +90,7 @@ def run_fil(fil: Path, elf: Path, board: str, link: Path, pacing: str, steps: in
             # What the firmware sent during the previous step, answered as a controller would.
             for received in decoder.feed(port.read(4096)):
                 m = received.message
+                lines.append(m)
                 if isinstance(m, Hello):
                     hellos.append(m)
                 elif isinstance(m, SensorFrame):
@@ -87,7 +106,7 @@ def run_fil(fil: Path, elf: Path, board: str, link: Path, pacing: str, steps: in
         ours.close()
         proc.wait(timeout=30)
     assert decoder.bad_lines == 0
-    return Outcome(frames, hellos, out, last_command_t_us, time.monotonic() - start)
+    return Outcome(frames, hellos, lines, out, last_command_t_us, time.monotonic() - start)
 
 
 def recv_exactly(sock: socket.socket, n: int) -> bytes:
@@ -176,3 +195,32 @@ def test_world_fd_must_be_given(fil_harness: Path, elves: dict[str, Path], tmp_p
                           capture_output=True, text=True, timeout=30, check=False)
     assert done.returncode == 2 and "usage" in done.stderr
     assert not os.path.exists(tmp_path / "x")
+
+
+@pytest.fixture(scope="module", params=BOARDS)
+def side_lockstep(request: pytest.FixtureRequest, fil_harness: Path, side_elves: dict[str, Path],
+                  tmp_path_factory: pytest.TempPathFactory) -> Outcome:
+    board = request.param
+    link = tmp_path_factory.mktemp(f"fil-{board}-side") / "ugv-arduino"
+    return run_fil(fil_harness, side_elves[board], board, link, "lockstep", STEPS,
+                   WITH_SIDE_RANGERS)
+
+
+def test_side_world_reaches_the_r_lines(side_lockstep: Outcome) -> None:
+    """The world's side pair (480 mm, nothing heard: the zeros of a world that predates the
+    pair) in the R before every S; the S and the controller's loop as without the pair."""
+    assert [h.msgset for h in side_lockstep.hellos] == [WITH_SIDE_RANGERS.hash]
+    pairs = [(r, s) for r, s in itertools.pairwise(side_lockstep.lines)
+             if isinstance(s, SensorFrame)]
+    assert len(pairs) == len(side_lockstep.frames) >= 100
+    assert all(isinstance(r, SideRanges) and (r.seq + 1) % 65536 == s.seq and r.t_ms == s.t_ms
+               for r, s in pairs)
+    swept = [(r, s) for r, s in pairs if 160 <= s.t_ms < COMPASS_FAULT_STEP - 20]
+    assert len(swept) >= 70
+    for r, s in swept:
+        assert r.side_left_mm is not None and abs(r.side_left_mm - SIDE_RANGES_MM[0]) <= 10
+        assert r.side_right_mm is None
+        assert s.left_mm is not None and abs(s.left_mm - RANGES_MM[0]) <= 10
+        assert s.heading_decideg == HEADING_DECIDEG
+    commanded = [r for r in side_lockstep.out if 200_000 <= r[2] < side_lockstep.last_command_t_us]
+    assert commanded and all((r[3], r[4]) == (1_250_000, 1_750_000) for r in commanded)

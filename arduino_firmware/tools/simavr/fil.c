@@ -6,7 +6,8 @@
  *       [--pacing lockstep|realtime]
  *
  * Every step (1000 us of simulated time by default): read one world record from fd N, put it
- * on the pins (distances answer the next triggers, heading in the CMPS03's registers or a NACK,
+ * on the pins (distances answer the next triggers, of the side pair too when the firmware is
+ * the side ranger build, heading in the CMPS03's registers or a NACK,
  * encoder edges spread evenly over the step), run the step, write one output record (pulse
  * widths, time, resets) to fd N. lockstep runs as fast as the world answers; realtime also
  * holds each step until the wall clock has caught up with the simulated one, so the
@@ -29,7 +30,8 @@ static int pty_master = -1;
 static uint32_t uart_bytes_in_step;
 
 /* The sensor frames the firmware has sent: the world writes its ground truth against each
- * frame's own sequence number, which it cannot see on the pty. */
+ * frame's own sequence number, which it cannot see on the pty. An R line (side ranger build)
+ * is not a frame: it belongs to the S after it. */
 static char line[128];
 static size_t line_len;
 static uint16_t frame_seq;
@@ -102,8 +104,8 @@ static int write_full(int fd, const void* buf, size_t n) {
 
 /* The world at this step onto the pins. */
 static void apply_world(const fil_world_t* w, avr_cycle_count_t step_cycles) {
-    for (int i = 0; i < 3; ++i) {
-        const uint16_t mm = w->range_mm[i];
+    for (int i = 0; i < RANGERS; ++i) {
+        const uint16_t mm = i < FORWARD_RANGERS ? w->range_mm[i] : w->side_range_mm[i - FORWARD_RANGERS];
         if (mm == 0 || mm > 4000) ranger_set(i, RANGER_HOLD_HIGH, 0);
         else ranger_set(i, RANGER_ECHO, (uint32_t)(mm / 0.17 + 0.5));  /* 340 m/s, there and back */
     }
@@ -115,6 +117,13 @@ static void apply_world(const fil_world_t* w, avr_cycle_count_t step_cycles) {
         const avr_cycle_count_t period = step_cycles / (avr_cycle_count_t)(delta > 0 ? delta : -delta);
         encoder_run(i, delta, period, period);
     }
+}
+
+/* Triggers of all five rangers since power-on. */
+static int ranger_triggers(void) {
+    int n = 0;
+    for (int i = 0; i < RANGERS; ++i) n += ranger[i].triggers;
+    return n;
 }
 
 /* A commanded width in ns; 0 before the firmware has set its timer up. */
@@ -172,7 +181,7 @@ int main(int argc, char** argv) {
         char in[256];
         const ssize_t n = read(pty_master, in, sizeof in);
         if (n > 0) host_send_raw(in, (size_t)n);
-        const int triggers_before = ranger[0].triggers + ranger[1].triggers + ranger[2].triggers;
+        const int triggers_before = ranger_triggers();
         uart_bytes_in_step = 0;
         frames_in_step = 0;
         if (sim_run_until((double)(step + 1) * step_us / 1000.0)) return 1;
@@ -184,7 +193,7 @@ int main(int argc, char** argv) {
             .pulse_ns = {width_ns(ocr_us[0]), width_ns(ocr_us[1])},
             .pin_pulse_ns = {width_ns(pulse[0].last_width_us), width_ns(pulse[1].last_width_us)},
             .resets = (uint16_t)resets,
-            .triggers = (uint16_t)(ranger[0].triggers + ranger[1].triggers + ranger[2].triggers - triggers_before),
+            .triggers = (uint16_t)(ranger_triggers() - triggers_before),
             .uart_bytes = uart_bytes_in_step,
         };
         if (write_full(world_fd, &out, sizeof out)) break;

@@ -14,7 +14,9 @@ typedef struct __attribute__((packed)) {
     uint32_t compass;           /* bit 0: the compass answers (0: NACK, a fault) */
     int32_t enc[2];             /* left, right encoder positions, counts (x4), absolute */
     uint32_t stop;              /* 1: end the run after this step */
-    uint32_t reserved;          /* 0 */
+    uint16_t side_range_mm[2];  /* side_left, side_right (the side ranger build's pair), as
+                                   range_mm; 0 = nothing heard. Was a reserved u32 (0), so a
+                                   world written before the pair gives a silent pair. */
 } fil_world_t;
 
 /* Harness -> world, after each step: what the firmware put out (40 bytes). */

@@ -28,8 +28,10 @@ static const board_t BOARDS[] = {
         .s1 = {'B', 1}, .s2 = {'B', 2},                 /* D9, D10 */
         .enc_a = {{'D', 2}, {'D', 3}},                  /* D2 INT0, D3 INT1 */
         .enc_b = {{'D', 4}, {'D', 5}},                  /* D4, D5 PCINT20/21 */
-        .trig = {{'D', 6}, {'D', 7}, {'B', 0}},         /* D6, D7, D8 */
-        .echo = {{'C', 0}, {'C', 1}, {'C', 2}},         /* A0..A2 */
+        .trig = {{'D', 6}, {'D', 7}, {'B', 0},          /* D6, D7, D8 */
+                 {'B', 4}, {'B', 5}},                   /* side pair: D12, D13 */
+        .echo = {{'C', 0}, {'C', 1}, {'C', 2},          /* A0..A2 */
+                 {'C', 3}, {'B', 3}},                   /* side pair: A3, D11 */
         .sda = {'C', 4}, .scl = {'C', 5},               /* A4, A5 */
     },
     {
@@ -37,8 +39,10 @@ static const board_t BOARDS[] = {
         .s1 = {'B', 5}, .s2 = {'B', 6},                 /* D11, D12 */
         .enc_a = {{'E', 4}, {'D', 3}},                  /* D2 INT4, D18 INT3 */
         .enc_b = {{'E', 5}, {'D', 2}},                  /* D3 INT5, D19 INT2 */
-        .trig = {{'A', 0}, {'A', 1}, {'A', 2}},         /* D22..D24 */
-        .echo = {{'K', 0}, {'K', 1}, {'K', 2}},         /* A8..A10 */
+        .trig = {{'A', 0}, {'A', 1}, {'A', 2},          /* D22..D24 */
+                 {'A', 3}, {'A', 4}},                   /* side pair: D25, D26 */
+        .echo = {{'K', 0}, {'K', 1}, {'K', 2},          /* A8..A10 */
+                 {'K', 3}, {'K', 4}},                   /* side pair: A11, A12 */
         .sda = {'D', 1}, .scl = {'D', 0},               /* D20, D21 */
         .echo_pcint_by_harness = 1,
     },
@@ -375,9 +379,13 @@ static void pulse_hook(struct avr_irq_t* irq, uint32_t value, void* param) {
  * registers as simavr reports them on every write (TIMER_IRQ_OUT_PWMx = OCR1x):
  * width = (OCR1x + 1) / 2 us in mode 14 with prescaler 8. */
 double ocr_us[2] = {-1, -1};
+double ocr_changed_ms[2] = {-1, -1};
 static void ocr_hook(struct avr_irq_t* irq, uint32_t value, void* param) {
     (void)irq;
-    ocr_us[(int)(intptr_t)param] = (value + 1) / 2.0;
+    const int i = (int)(intptr_t)param;
+    const double us = (value + 1) / 2.0;
+    if (us != ocr_us[i]) ocr_changed_ms[i] = sim_now_ms();
+    ocr_us[i] = us;
 }
 
 /* ---------------------------------------------------------------- CMPS03 at 0x60 */
@@ -460,13 +468,15 @@ static void scl_hook(struct avr_irq_t* irq, uint32_t value, void* param) {
     twi.scl_level = level;
 }
 
-/* ---------------------------------------------------------------- HC-SR04 x3 */
-ranger_t ranger[3] = {
+/* ---------------------------------------------------------------- HC-SR04 x5 */
+ranger_t ranger[RANGERS] = {
     {.mode = RANGER_ECHO, .echo_us = 5000},   /* 850 mm */
     {.mode = RANGER_ECHO, .echo_us = 7059},   /* 1200 mm */
     {.mode = RANGER_ECHO, .echo_us = 11765},  /* 2000 mm */
+    {.mode = RANGER_ECHO, .echo_us = 2824},   /* side_left 480 mm */
+    {.mode = RANGER_ECHO, .echo_us = 17647},  /* side_right 3000 mm */
 };
-static int echo_busy[3];  /* each module answers one trigger at a time */
+static int echo_busy[RANGERS];  /* each module answers one trigger at a time */
 static uint32_t noise_seed = 12345u;
 
 double echo_mm(uint32_t us) { return us * 0.17; }
@@ -483,7 +493,7 @@ static avr_int_vector_t pcint2_k = {
     .enable = AVR_IO_REGBIT(M2560_PCICR, 2),
     .raised = AVR_IO_REGBIT(M2560_PCIFR, 2),
 };
-static uint8_t echo_level[3];
+static uint8_t echo_level[RANGERS];
 
 static void echo_pin(int i, int level) {
     pin_drive(board->echo[i], level);
@@ -617,7 +627,7 @@ static void rearm_after_reset(void) {
     /* A reset may cancel the harness's cycle timers along with the chip's: start them again. */
     avr_cycle_timer_cancel(avr, uart_feed, NULL);
     avr_cycle_timer_register_usec(avr, byte_gap_us, uart_feed, NULL);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < RANGERS; ++i) {
         echo_busy[i] = 0;
         avr_cycle_timer_cancel(avr, echo_high, (void*)(intptr_t)i);
         avr_cycle_timer_cancel(avr, echo_low, (void*)(intptr_t)i);
@@ -691,7 +701,7 @@ int sim_open(const char* elf_path, const char* board_name) {
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(board->scl.port), board->scl.bit), scl_hook, NULL);
 
     if (board->echo_pcint_by_harness) avr_register_vector(avr, &pcint2_k);
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < RANGERS; ++i) {
         echo_pin(i, 0);
         avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(board->trig[i].port), board->trig[i].bit),
                                 trig_hook, (void*)(intptr_t)i);

@@ -1,7 +1,9 @@
 /* Simulated parts around the vehicle firmware under simavr, for either board: the host side
  * of UART0, pulse-width meters on the two Sabertooth outputs, a CMPS03 at I2C 0x60 (that can
- * hold SDA low like a slave stuck mid-byte), three HC-SR04 rangers (echo, silent, echo held
- * high for "no echo", floating line), two quadrature encoders, and the board's reset: SRAM
+ * hold SDA low like a slave stuck mid-byte), five HC-SR04 rangers (echo, silent, echo held
+ * high for "no echo", floating line: left, front, right and the optional side pair on the pins
+ * of the side build, which a three-ranger firmware never triggers), two quadrature encoders,
+ * and the board's reset: SRAM
  * kept over a watchdog reset as on the chip, a bootloader's traces (MCUSR cleared, r2 left
  * with any value), a main-loop hang on demand. Used by smoke.c (scenarios with checks) and
  * fil.c (firmware in the loop). Times are simulated: ms since power-on, us, CPU cycles. */
@@ -19,6 +21,9 @@
 
 extern avr_t* avr;
 
+#define RANGERS 5          /* HC-SR04 modules on the pins; the three-ranger build uses 0..2 */
+#define FORWARD_RANGERS 3  /* left, front, right: the S frame's; 3 and 4 are the R line's */
+
 /* ---------------------------------------------------------------- boards */
 typedef struct {
     char port;
@@ -30,7 +35,7 @@ typedef struct {
     const char* mcu;
     pin_t s1, s2;                /* OC1A, OC1B */
     pin_t enc_a[2], enc_b[2];    /* 0 left, 1 right */
-    pin_t trig[3], echo[3];      /* 0 left, 1 front, 2 right */
+    pin_t trig[RANGERS], echo[RANGERS];  /* 0 left, 1 front, 2 right, 3 side_left, 4 side_right */
     pin_t sda, scl;
     int echo_pcint_by_harness;  /* simavr 1.6 has no pin-change interrupt on the 2560's port K */
 } board_t;
@@ -110,6 +115,7 @@ typedef struct {
 } pulse_t;
 extern pulse_t pulse[2];
 extern double ocr_us[2];  /* commanded widths from OCR1A/OCR1B (see parts.c) */
+extern double ocr_changed_ms[2];  /* when each last changed (-1: never) */
 void pulse_window(double from_ms, double to_ms);
 
 /* ---------------------------------------------------------------- CMPS03 */
@@ -141,7 +147,7 @@ typedef struct {
     int trig_high;
     avr_cycle_count_t trig_rise;
 } ranger_t;
-extern ranger_t ranger[3];
+extern ranger_t ranger[RANGERS];
 void ranger_set(int i, enum ranger_mode mode, uint32_t echo_us);
 /* Distance of an echo as the firmware computes it: 340 m/s, there and back. */
 double echo_mm(uint32_t us);

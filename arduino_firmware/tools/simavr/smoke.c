@@ -2,8 +2,12 @@
  * ATmega2560, 16 MHz) with the simulated parts of parts.c on its pins and checks what comes
  * out, one scenario per run.
  *
- *   smoke FIRMWARE.elf [--board uno|mega] [--scenario NAME] [--no-compass] [--uart-log PATH]
- *         [--enc-period-us P]
+ *   smoke FIRMWARE.elf [--board uno|mega] [--side-rangers] [--scenario NAME] [--no-compass]
+ *         [--uart-log PATH] [--enc-period-us P] [--ranger N]
+ *
+ * --side-rangers: the ELF is the side ranger build (five rangers, hello msgset 85D8, an R line
+ * before every S, checked wherever the link is); the scenarios below then cover the side pair
+ * too (README.md). Without it, no R line may come.
  *
  * Scenarios (README.md lists what each asserts):
  *   basic      hello, idle pulses, an M, the failsafe, a ping, frames at 50 Hz, rangers
@@ -21,7 +25,8 @@
  *   terminal   CR- and CR LF-terminated commands, as a terminal sends them
  *   stale      an old M after the failsafe must not re-arm the motors
  *   encoders   both encoders stepping fast (--enc-period-us, 2000 steps each)
- *   ranges     the left ranger from 2 cm to 4 m: the error of every reading
+ *   ranges     one ranger (--ranger N, default 0: left) from 2 cm to 4 m: the error of every
+ *              reading
  * Every run also prints its simulated and wall time, the longest main-loop pass and the longest
  * stretch with interrupts off (the worst latency of an echo or encoder edge), in CPU cycles.
  * Prints one "check NAME: PASS|FAIL detail" line per check, "value NAME=..." lines, and the
@@ -47,8 +52,19 @@ static void check(int ok, const char* name, const char* fmt, ...) {
     if (ok) ++passed; else ++failed;
 }
 
+/* The firmware under test: 3 rangers, or 5 with --side-rangers (the side ranger build, whose
+ * hello says 85D8 and which sends an R line before every S). */
+static int nrangers = FORWARD_RANGERS;
+static const char* const RANGER_NAME[RANGERS] = {"left", "front", "right", "side_left", "side_right"};
+
+/* Full sweeps in `ms`, one ping every 30 ms: a sweep takes 90 ms (11 Hz), 150 ms with the side
+ * pair (6.7 Hz). */
+static double sweep_ms(void) { return 30.0 * nrangers; }
+static int sweeps_in(double ms) { return (int)(ms / sweep_ms()); }
+
 /* ---------------------------------------------------------------- frames */
 static int is_frame(const line_t* l) { return l->valid && !strcmp(l->field[0], "S") && l->nfields == 10; }
+static int is_side_line(const line_t* l) { return l->valid && !strcmp(l->field[0], "R") && l->nfields == 5; }
 static unsigned frame_flags(const line_t* l) { return (unsigned)strtoul(l->field[9], NULL, 16); }
 static double frame_t(const line_t* l) { return atof(l->field[2]); }
 
@@ -117,7 +133,44 @@ static void check_link_overrun(double from_ms, double to_ms, int load_allowed) {
     if (!load_allowed) check(overruns == 0, "no_loop_overrun", "%d frames with LOOP_OVERRUN", overruns);
 }
 
-static void check_link(double from_ms, double to_ms) { check_link_overrun(from_ms, to_ms, 0); }
+/* The side ranger build: an R immediately before every S, with its t_ms and the seq just before
+ * the frame's, and no R without its S. The three-ranger build: no R at all. */
+static void check_side_lines(void) {
+    int frames = 0, paired = 0, side = 0, unpaired = 0;
+    for (int i = 0; i < line_count; ++i) {
+        const line_t* l = &lines[i];
+        if (is_side_line(l)) {
+            ++side;
+            const line_t* s = i + 1 < line_count ? &lines[i + 1] : NULL;
+            if (!s || !is_frame(s) || strcmp(s->field[2], l->field[2]) || atoi(s->field[1]) != (atoi(l->field[1]) + 1) % 65536)
+                ++unpaired;
+        }
+        if (!is_frame(l)) continue;
+        ++frames;
+        const line_t* r = i > 0 ? &lines[i - 1] : NULL;
+        paired += r && is_side_line(r) && !strcmp(r->field[2], l->field[2]) &&
+                  atoi(r->field[1]) == (atoi(l->field[1]) + 65535) % 65536;
+    }
+    if (nrangers > FORWARD_RANGERS)
+        check(frames > 0 && paired == frames && side == frames && unpaired == 0, "r_before_every_s",
+              "%d of %d frames right after their R (same t_ms, seq - 1), %d R lines, %d without their S", paired,
+              frames, side, unpaired);
+    else
+        check(side == 0, "no_r_line", "%d R lines from the three-ranger build", side);
+}
+
+static void check_link(double from_ms, double to_ms) {
+    check_link_overrun(from_ms, to_ms, 0);
+    check_side_lines();
+}
+
+/* Ranger i's reading for frame l as the firmware sent it: the S field, or for the side pair the
+ * field of the R line right before it (NULL if that R is not there). */
+static const char* ranger_field(const line_t* l, int i) {
+    if (i < FORWARD_RANGERS) return l->field[3 + i];
+    const line_t* r = l > lines ? l - 1 : NULL;
+    return r && is_side_line(r) && !strcmp(r->field[2], l->field[2]) ? r->field[3 + i - FORWARD_RANGERS] : NULL;
+}
 
 /* Every frame from `from_ms` carries ranger i's distance `mm` (within 10 mm), or "-" if mm < 0. */
 static void check_ranger(int i, double from_ms, double to_ms, double mm, const char* name) {
@@ -125,9 +178,10 @@ static void check_ranger(int i, double from_ms, double to_ms, double mm, const c
     char first[96] = "";
     FOR_FRAMES(l, 0, 1e12) {
         if (frame_t(l) < from_ms || frame_t(l) >= to_ms) continue;  /* when its readings were taken */
-        const char* got = l->field[3 + i];
+        const char* got = ranger_field(l, i);
         ++checked;
-        const int ok = mm < 0 ? !strcmp(got, "-") : strcmp(got, "-") && fabs(atof(got) - mm) <= 10.0;
+        const int ok = got && (mm < 0 ? !strcmp(got, "-") : strcmp(got, "-") && fabs(atof(got) - mm) <= 10.0);
+        if (!got) got = "(no R)";
         if (!ok && !wrong++) snprintf(first, sizeof first, "t=%.0f got %s", frame_t(l), got);
     }
     check(checked >= 5 && wrong == 0, name, "%d of %d frames off %s%.0f %s", wrong, checked, mm < 0 ? "\"-\" " : "",
@@ -154,7 +208,8 @@ static void scenario_basic(double end_ms) {
         check(!strcmp(hello->field[1], "0"), "hello_seq_0", "seq=%s", hello->field[1]);
         check(!strcmp(hello->field[2], "ugv-fw"), "hello_firmware", "firmware=%s", hello->field[2]);
         check(!strcmp(hello->field[4], "1"), "hello_protocol", "protocol=%s", hello->field[4]);
-        check(!strcmp(hello->field[5], "EA40"), "hello_msgset", "msgset=%s", hello->field[5]);
+        const char* msgset = nrangers > FORWARD_RANGERS ? "85D8" : "EA40";
+        check(!strcmp(hello->field[5], msgset), "hello_msgset", "msgset=%s (want %s)", hello->field[5], msgset);
         printf("value hello=%s\n", hello->text);
         printf("value hello_ms=%.3f\n", hello->t_ms);
     }
@@ -168,13 +223,18 @@ static void scenario_basic(double end_ms) {
     sim_run_until(400);
     check(ocr_us[0] > 1249.9 && ocr_us[0] < 1250.1, "commanded_s1_ocr1a", "OCR1A gives %.1f us (want 1250)", ocr_us[0]);
     check(ocr_us[1] > 1749.9 && ocr_us[1] < 1750.1, "commanded_s2_ocr1b", "OCR1B gives %.1f us (want 1750)", ocr_us[1]);
+    const double applied_ms = ocr_changed_ms[0];
     sim_run_until(500);
     const line_t* tripped = find_line('E', "FAILSAFE", command_ms + 1);
     check(tripped && !strcmp(tripped->field[3], "1"), "failsafe_tripped_event", "%s", tripped ? tripped->text : "none");
-    if (tripped) {
-        const double after = tripped->t_ms - command_ms;
-        check(after >= 245 && after <= 262, "failsafe_after_250ms", "%.1f ms after the command", after);
-    }
+    /* Timed on the compare register, not on the events' arrival, which waits for the lines
+     * queued before them (an R and an S take up to 9.3 ms). The timer is fed with the clock the
+     * pass read as it began, and a pass that sends a frame before it reads the command has
+     * spent up to ~3.7 ms by then: the idle comes that much before 250 ms after the M took
+     * effect, never after 250 ms and a tick. */
+    const double after = ocr_changed_ms[0] - applied_ms;
+    check(ocr_us[0] > 1499.9 && ocr_us[0] < 1500.1 && after >= 245 && after <= 252, "failsafe_after_250ms",
+          "OCR1A back to %.1f us %.1f ms after the M set it", ocr_us[0], after);
     pulse_window(500, 600);
     sim_run_until(600);
     check_pulses("failsafe", 1500, 1500, 100);
@@ -185,9 +245,12 @@ static void scenario_basic(double end_ms) {
     encoder_run(0, 40, 1000 * CYCLES_PER_US, 1000 * CYCLES_PER_US);
     encoder_run(1, -20, 1000 * CYCLES_PER_US, 1000 * CYCLES_PER_US);
     host_send("I,1,4242", "\n");
-    /* the right ranger falls silent at 800 ms */
+    /* the right ranger (and side_right) falls silent at 800 ms */
+    uint32_t echo_us[RANGERS];
+    for (int i = 0; i < nrangers; ++i) echo_us[i] = ranger[i].echo_us;
     sim_run_until(RIGHT_SILENT_MS);
     ranger_set(2, RANGER_SILENT, 0);
+    if (nrangers > FORWARD_RANGERS) ranger_set(4, RANGER_SILENT, 0);
     sim_run_until(end_ms);
     const line_t* pong = find_line('P', "4242", 600);
     check(pong != NULL, "pong", "%s", pong ? pong->text : "none");
@@ -199,6 +262,11 @@ static void scenario_basic(double end_ms) {
     }
     printf("value last_frame=%s\n", last->text);
     check(!strcmp(last->field[5], "-"), "ranger_right_no_echo", "right=%s", last->field[5]);
+    if (nrangers > FORWARD_RANGERS) {
+        const char* side_right = ranger_field(last, 4);
+        check(side_right && !strcmp(side_right, "-"), "ranger_side_right_no_echo", "side_right=%s",
+              side_right ? side_right : "(no R)");
+    }
     check(enc_l0 == 0 && enc_r0 == 0, "encoder_still_before_run", "left %ld right %ld before any edge", enc_l0, enc_r0);
     const long dl = atol(last->field[7]) - enc_l0, dr = atol(last->field[8]) - enc_r0;
     printf("value encoder_left_delta=%ld (want 40) encoder_right_delta=%ld (want -20)\n", dl, dr);
@@ -222,12 +290,12 @@ static void scenario_basic(double end_ms) {
         check(fl & 0x02, "compass_fault_flag", "flags=%s", last->field[9]);
     }
 
-    /* rangers one at a time, >= 29 ms apart, left front right */
+    /* rangers one at a time, >= 29 ms apart, left front right (side_left side_right) */
     int order_ok = 1, spacing_ok = 1, n = 0;
-    double all[768];
+    double all[RANGERS * 256];
     for (int k = 0; k < 256; ++k)
-        for (int i = 0; i < 3; ++i)
-            if (k < ranger[i].triggers && n < 768) all[n++] = ranger[i].trigger_ms[k] + i * 1e-9;
+        for (int i = 0; i < RANGERS; ++i)
+            if (k < ranger[i].triggers) all[n++] = ranger[i].trigger_ms[k] + i * 1e-9;
     for (int a = 1; a < n; ++a)
         for (int b = a; b > 0 && all[b] < all[b - 1]; --b) {
             const double t = all[b];
@@ -236,61 +304,92 @@ static void scenario_basic(double end_ms) {
         }
     for (int a = 1; a < n; ++a)
         if (all[a] - all[a - 1] < 29.0) spacing_ok = 0;
+    /* sweep k: ranger i pinged after ranger i - 1 and before ranger 0 of sweep k + 1; the
+     * rangers the firmware does not have are never pinged */
     for (int k = 0; k + 1 < ranger[0].triggers && k < 255; ++k)
-        if (!(ranger[0].trigger_ms[k] < ranger[1].trigger_ms[k] && ranger[1].trigger_ms[k] < ranger[2].trigger_ms[k]))
-            order_ok = 0;
+        for (int i = 1; i < nrangers; ++i)
+            if (!(ranger[i - 1].trigger_ms[k] < ranger[i].trigger_ms[k] && ranger[i].trigger_ms[k] < ranger[0].trigger_ms[k + 1]))
+                order_ok = 0;
+    for (int i = nrangers; i < RANGERS; ++i) order_ok &= ranger[i].triggers == 0;
     check(n >= 25 && spacing_ok, "ranger_pings_29ms_apart", "%d pings", n);
-    check(order_ok, "ranger_order_lfr", "left, front, right");
+    const int side = nrangers > FORWARD_RANGERS;
+    check(order_ok, side ? "ranger_order_lfr_side" : "ranger_order_lfr",
+          side ? "left, front, right, side_left, side_right" : "left, front, right, no side pair");
     double sweep_max = 0;
     const int sweeps = ranger[0].triggers < 256 ? ranger[0].triggers - 1 : 255;
     for (int k = 0; k < sweeps; ++k) {
         const double d = ranger[0].trigger_ms[k + 1] - ranger[0].trigger_ms[k];
         if (d > sweep_max) sweep_max = d;
     }
-    check(sweeps >= 8 && sweep_max <= 100.0, "ranger_sweep_10hz", "%d sweeps, longest %.2f ms", sweeps, sweep_max);
+    check(sweeps >= sweeps_in(end_ms) - 3 && sweep_max <= sweep_ms() + 10, side ? "ranger_sweep_150ms" : "ranger_sweep_10hz",
+          "%d sweeps, longest %.2f ms", sweeps, sweep_max);
 
     /* Readings: from the end of each ranger's first echo (plus a pass) every frame carries the
      * distance generated; the right one "-" from its first ping after it fell silent (plus the
      * 5 ms rise window). */
-    double silent_from = 1e9;
-    for (int k = 0; k < ranger[2].triggers && k < 256; ++k)
-        if (ranger[2].trigger_ms[k] >= RIGHT_SILENT_MS) {
-            silent_from = ranger[2].trigger_ms[k];
-            break;
-        }
-    static const char* const names[3] = {"ranger_left_distance", "ranger_front_distance", "ranger_right_distance"};
-    for (int i = 0; i < 3; ++i) {
-        const double ready = ranger[i].trigger_ms[0] + (ECHO_DELAY_US + ranger[i].echo_us) / 1000.0 + 1.0;
-        const uint32_t us[3] = {5000, 7059, 11765};
-        check_ranger(i, ready, i == 2 ? silent_from : end_ms, echo_mm(us[i]), names[i]);
+    for (int i = 0; i < nrangers; ++i) {
+        const int falls_silent = i == 2 || i == 4;
+        double silent_from = 1e9;
+        for (int k = 0; falls_silent && k < ranger[i].triggers && k < 256; ++k)
+            if (ranger[i].trigger_ms[k] >= RIGHT_SILENT_MS) {
+                silent_from = ranger[i].trigger_ms[k];
+                break;
+            }
+        const double ready = ranger[i].trigger_ms[0] + (ECHO_DELAY_US + echo_us[i]) / 1000.0 + 1.0;
+        char name[64];
+        snprintf(name, sizeof name, "ranger_%s_distance", RANGER_NAME[i]);
+        check_ranger(i, ready, falls_silent ? silent_from : end_ms, echo_mm(echo_us[i]), name);
+        if (!falls_silent) continue;
+        snprintf(name, sizeof name, "ranger_%s_silent_no_echo", RANGER_NAME[i]);
+        check_ranger(i, silent_from + 6.0, end_ms, -1, name);
     }
-    check_ranger(2, silent_from + 6.0, end_ms, -1, "ranger_right_silent_no_echo");
-    printf("value lines=%d triggers=%d,%d,%d\n", line_count, ranger[0].triggers, ranger[1].triggers, ranger[2].triggers);
+    printf("value lines=%d triggers=%d,%d,%d,%d,%d\n", line_count, ranger[0].triggers, ranger[1].triggers,
+           ranger[2].triggers, ranger[3].triggers, ranger[4].triggers);
 }
 
 /* ---------------------------------------------------------------- noecho, unplugged */
 static void scenario_noecho(double end_ms) {
     ranger_set(1, RANGER_HOLD_HIGH, 0);
     ranger_set(2, RANGER_UNPLUGGED_PULLDOWN, 0);
+    if (nrangers > FORWARD_RANGERS) {  /* the side pair the same way */
+        ranger_set(3, RANGER_HOLD_HIGH, 0);
+        ranger_set(4, RANGER_UNPLUGGED_PULLDOWN, 0);
+    }
     sim_run_until(end_ms);
     check_link(50, end_ms);
     check_ranger(0, 50, end_ms, 850, "ranger_left_distance");
     check_ranger(1, 50, end_ms, -1, "ranger_front_held_high_no_echo");
     check_ranger(2, 50, end_ms, -1, "ranger_right_pulldown_no_echo");
+    if (nrangers > FORWARD_RANGERS) {
+        check_ranger(3, 50, end_ms, -1, "ranger_side_left_held_high_no_echo");
+        check_ranger(4, 50, end_ms, -1, "ranger_side_right_pulldown_no_echo");
+        check(ranger[3].triggers >= sweeps_in(end_ms) - 3, "side_left_pinged", "%d pings of side_left", ranger[3].triggers);
+    }
     const int faults = frames_flagged(0, end_ms, 0x04);
     check(faults == 0, "no_ranger_fault", "%d frames with RANGER_FAULT (the held echo ends before its next ping)", faults);
-    check(ranger[1].triggers >= 8, "front_pinged", "%d pings of the front ranger", ranger[1].triggers);
+    check(ranger[1].triggers >= sweeps_in(end_ms) - 3, "front_pinged", "%d pings of the front ranger", ranger[1].triggers);
 }
 
+/* The right ranger unplugged, or with the side pair side_right (on the Uno the echo on the
+ * second pin-change group): the others read their distances. */
 static void scenario_unplugged(double end_ms) {
-    ranger_set(2, RANGER_FLOATING, 0);
+    const int floating = nrangers > FORWARD_RANGERS ? 4 : 2;
+    uint32_t echo_us[RANGERS];
+    for (int i = 0; i < nrangers; ++i) echo_us[i] = ranger[i].echo_us;
+    ranger_set(floating, RANGER_FLOATING, 0);
     sim_run_until(end_ms);
     check_link(50, end_ms);
-    check_ranger(0, 50, end_ms, 850, "ranger_left_distance");
-    check_ranger(1, 50, end_ms, 1200, "ranger_front_distance");
-    check_ranger(2, 50, end_ms, -1, "ranger_right_floating_no_echo");
-    const int first_right = ranger[2].triggers ? (int)ranger[2].trigger_ms[0] : 100;
-    const int frames = count_frames(first_right + 10, end_ms), faults = frames_flagged(first_right + 10, end_ms, 0x04);
+    char name[64];
+    for (int i = 0; i < nrangers; ++i) {
+        if (i == floating) continue;
+        const double ready = ranger[i].trigger_ms[0] + (ECHO_DELAY_US + echo_us[i]) / 1000.0 + 1.0;
+        snprintf(name, sizeof name, "ranger_%s_distance", RANGER_NAME[i]);
+        check_ranger(i, ready, end_ms, echo_mm(echo_us[i]), name);
+    }
+    snprintf(name, sizeof name, "ranger_%s_floating_no_echo", RANGER_NAME[floating]);
+    check_ranger(floating, 50, end_ms, -1, name);
+    const int first = ranger[floating].triggers ? (int)ranger[floating].trigger_ms[0] : 100;
+    const int frames = count_frames(first + 10, end_ms), faults = frames_flagged(first + 10, end_ms, 0x04);
     check(frames > 0 && faults == frames, "ranger_fault_flagged", "%d of %d frames with RANGER_FAULT", faults, frames);
 }
 
@@ -540,38 +639,41 @@ static void scenario_encoders(double period_us) {
 }
 
 /* ---------------------------------------------------------------- ranges */
-/* The left ranger at distances from 2 cm to 4 m, 150 ms each: the error of every frame's
- * reading once the first echo at that distance has been measured. */
-static void scenario_ranges(void) {
+/* One ranger (--ranger, the left one unless given) at distances from 2 cm to 4 m, each for a
+ * sweep and 60 ms more (150 ms; 210 ms with the side pair): the error of every frame's reading
+ * once the first echo at that distance has been measured. */
+static void scenario_ranges(int i) {
     static const uint16_t MM[] = {20, 30, 50, 100, 200, 300, 500, 750, 1000, 1500, 2000, 2500, 3000, 3500, 3990};
+    const double dwell_ms = sweep_ms() + 60;
     double worst = 0;
     int checked = 0, missing = 0;
     sim_run_until(50);
     for (size_t k = 0; k < sizeof MM / sizeof MM[0]; ++k) {
         const double from = sim_now_ms();
-        ranger_set(0, RANGER_ECHO, (uint32_t)(MM[k] / 0.17 + 0.5));
-        sim_run_until(from + 150);
-        double first_done = 1e9;  /* the first left echo after the change has ended */
-        for (int t = 0; t < ranger[0].triggers && t < 256; ++t)
-            if (ranger[0].trigger_ms[t] >= from) {
-                first_done = ranger[0].trigger_ms[t] + (ECHO_DELAY_US + MM[k] / 0.17) / 1000.0 + 1.0;
+        ranger_set(i, RANGER_ECHO, (uint32_t)(MM[k] / 0.17 + 0.5));
+        sim_run_until(from + dwell_ms);
+        double first_done = 1e9;  /* the first echo after the change has ended */
+        for (int t = 0; t < ranger[i].triggers && t < 256; ++t)
+            if (ranger[i].trigger_ms[t] >= from) {
+                first_done = ranger[i].trigger_ms[t] + (ECHO_DELAY_US + MM[k] / 0.17) / 1000.0 + 1.0;
                 break;
             }
         double err_k = 0;
         FOR_FRAMES(l, 0, 1e12) {
-            if (frame_t(l) < first_done || frame_t(l) >= from + 150) continue;
+            if (frame_t(l) < first_done || frame_t(l) >= from + dwell_ms) continue;
             ++checked;
-            if (!strcmp(l->field[3], "-")) {
+            const char* got = ranger_field(l, i);
+            if (!got || !strcmp(got, "-")) {
                 ++missing;
                 continue;
             }
-            const double e = fabs(atof(l->field[3]) - MM[k]);
+            const double e = fabs(atof(got) - MM[k]);
             if (e > err_k) err_k = e;
         }
         printf("value range_mm=%u worst_error_mm=%.0f\n", MM[k], err_k);
         if (err_k > worst) worst = err_k;
     }
-    printf("value ranger_worst_error_mm=%.0f frames=%d\n", worst, checked);
+    printf("value ranger=%s ranger_worst_error_mm=%.0f frames=%d\n", RANGER_NAME[i], worst, checked);
     check(checked >= 60 && missing == 0 && worst <= 2, "ranger_error_2cm_to_4m",
           "worst %.0f mm over %d frames, %d without a reading", worst, checked, missing);
 }
@@ -583,25 +685,32 @@ int main(int argc, char** argv) {
     const char* board_name = "uno";
     const char* scenario = "basic";
     double enc_period_us = 10;
+    int ranges_ranger = 0;
     for (int i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--no-compass")) compass.present = 0;
         else if (!strcmp(argv[i], "--uart-log") && i + 1 < argc) log_path = argv[++i];
         else if (!strcmp(argv[i], "--board") && i + 1 < argc) board_name = argv[++i];
         else if (!strcmp(argv[i], "--scenario") && i + 1 < argc) scenario = argv[++i];
         else if (!strcmp(argv[i], "--enc-period-us") && i + 1 < argc) enc_period_us = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--side-rangers")) nrangers = RANGERS;
+        else if (!strcmp(argv[i], "--ranger") && i + 1 < argc) ranges_ranger = atoi(argv[++i]);
         else elf = argv[i];
     }
     if (!elf) {
-        fprintf(stderr, "usage: %s FIRMWARE.elf [--board uno|mega] [--scenario NAME] [--no-compass] "
-                        "[--uart-log PATH] [--enc-period-us P]\n", argv[0]);
+        fprintf(stderr, "usage: %s FIRMWARE.elf [--board uno|mega] [--side-rangers] [--scenario NAME] [--no-compass] "
+                        "[--uart-log PATH] [--enc-period-us P] [--ranger 0..4]\n", argv[0]);
+        return 2;
+    }
+    if (ranges_ranger < 0 || ranges_ranger >= nrangers) {
+        fprintf(stderr, "--ranger %d: the firmware has rangers 0..%d\n", ranges_ranger, nrangers - 1);
         return 2;
     }
     if (sim_open(elf, board_name) != 0) return 2;
     struct timespec wall0, wall1;
     clock_gettime(CLOCK_MONOTONIC, &wall0);
     if (log_path) uart_log_to(log_path);
-    printf("value board=%s scenario=%s\n", board->name, scenario);
-    if (!strcmp(scenario, "basic")) scenario_basic(1000);
+    printf("value board=%s scenario=%s rangers=%d\n", board->name, scenario, nrangers);
+    if (!strcmp(scenario, "basic")) scenario_basic(nrangers > FORWARD_RANGERS ? 1300 : 1000);
     else if (!strcmp(scenario, "noecho")) scenario_noecho(1000);
     else if (!strcmp(scenario, "unplugged")) scenario_unplugged(1000);
     else if (!strcmp(scenario, "watchdog")) scenario_watchdog(800);
@@ -612,7 +721,7 @@ int main(int argc, char** argv) {
     else if (!strcmp(scenario, "terminal")) scenario_terminal();
     else if (!strcmp(scenario, "stale")) scenario_stale();
     else if (!strcmp(scenario, "encoders")) scenario_encoders(enc_period_us);
-    else if (!strcmp(scenario, "ranges")) scenario_ranges();
+    else if (!strcmp(scenario, "ranges")) scenario_ranges(ranges_ranger);
     else {
         fprintf(stderr, "unknown scenario %s\n", scenario);
         return 2;
