@@ -30,7 +30,8 @@ class Hal {
     virtual void encoder_totals(int32_t& left, int32_t& right, uint32_t& errors) = 0;
     // Keep the boot counter for the next boot (EEPROM). Called once per boot, after a stable run.
     virtual void store_boot_count(uint16_t boot) = 0;
-    // Echo line of ranger i (0 left, 1 front, 2 right) high now?
+    // Echo line of ranger i (0 left, 1 front, 2 right; with the side pair 3 side_left,
+    // 4 side_right) high now?
     virtual bool ranger_echo_high(uint8_t i) = 0;
     // Send the 10 us trigger pulse of ranger i and capture its echo edges from now on.
     virtual void ranger_trigger(uint8_t i) = 0;

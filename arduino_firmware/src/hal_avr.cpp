@@ -5,8 +5,9 @@
 #include "boot_store_avr.h"
 #include "devices_avr.h"
 
-// A whole frame (72 bytes) must fit the transmit buffer so write_line never waits; the Makefile
-// and platformio.ini set SERIAL_TX_BUFFER_SIZE=128 for the core (its default is 64).
+// A whole frame (72 bytes; with the side pair its R and S, 35 + 72 = 107 bytes) must fit the
+// transmit buffer so write_line never waits; the Makefile and platformio.ini set
+// SERIAL_TX_BUFFER_SIZE=128 for the core (its default is 64).
 static_assert(SERIAL_TX_BUFFER_SIZE >= 128, "build the core with -DSERIAL_TX_BUFFER_SIZE=128");
 
 namespace {
