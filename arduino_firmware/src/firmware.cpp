@@ -212,8 +212,8 @@ uint8_t Firmware::status_flags() const {
     return f;
 }
 
-void Firmware::put_ranges(proto::Message& m, uint8_t first) const {
-    for (uint8_t k = 0; k < (first ? rangers::SIDE_COUNT : rangers::FORWARD_COUNT); ++k) {
+void Firmware::put_ranges(proto::Message& m, uint8_t first, uint8_t count) const {
+    for (uint8_t k = 0; k < count; ++k) {
         const uint16_t mm = sweep_.reading_mm(static_cast<uint8_t>(first + k));
         if (mm == rangers::NO_ECHO) m.set_none(static_cast<uint8_t>(1 + k));
         else m.set_u(static_cast<uint8_t>(1 + k), mm);
@@ -227,13 +227,13 @@ void Firmware::send_frame() {
     proto::Message r;
     r.type = 'R';
     r.set_u(0, t_ms);
-    put_ranges(r, rangers::FORWARD_COUNT);
+    put_ranges(r, rangers::FORWARD_COUNT, rangers::SIDE_COUNT);
     send(r);
 #endif
     proto::Message m;
     m.type = 'S';
     m.set_u(0, t_ms);
-    put_ranges(m, 0);
+    put_ranges(m, 0, rangers::FORWARD_COUNT);
     if (compass_ok_) m.set_u(4, heading_decideg_);
     else m.set_none(4);
     int32_t left = 0, right = 0;

@@ -71,9 +71,9 @@ class Firmware {
     void send_event(const char* code, int32_t value);
     // The frame: its R first when built with the side rangers, then its S.
     void send_frame();
-    // Readings of the rangers from index `first` (0: the S frame's three; FORWARD_COUNT: the
-    // R line's side pair) into m's fields 1.., "-" for no echo.
-    void put_ranges(proto::Message& m, uint8_t first) const;
+    // Readings of `count` rangers from index `first` (the S frame's three from 0, the R line's
+    // side pair from FORWARD_COUNT) into m's fields 1.., "-" for no echo.
+    void put_ranges(proto::Message& m, uint8_t first, uint8_t count) const;
 
     Hal& hal_;
     proto::StreamReceiver rx_;
