@@ -5,9 +5,9 @@
 //
 // Timing (SPEC.md section 5): one ping every 30 ms (>= 29 ms, so late echoes of one ranger are
 // not heard by the next), left, front, right: a sweep takes 90 ms (11 Hz); built with the side
-// pair (config.h UGV_SIDE_RANGERS), left, front, right, side_left, side_right: 150 ms (6.7 Hz). After a trigger the
-// echo must rise within RISE_TIMEOUT_US and fall within the echo time of the maximum range
-// (4 m => 23.5 ms at 340 m/s); otherwise the reading is "no echo". 5 + 23.5 < 30 ms, so one
+// pair (config.h UGV_SIDE_RANGERS), left, front, right, side_left, side_right: 150 ms
+// (6.7 Hz). After a trigger the echo must rise within RISE_TIMEOUT_US and fall within the echo
+// time of the maximum range (4 m => 23.5 ms at 340 m/s); otherwise the reading is "no echo". 5 + 23.5 < 30 ms, so one
 // measurement always ends before the next ping. An echo line already high when its ranger is
 // due is stuck: that ranger reads "no echo" and is flagged (RANGER_FAULT) until one of its
 // measurements ends cleanly.
