@@ -11,6 +11,7 @@ Per step (``step_s``, default 1 ms of simulated time), :class:`FirmwareWorld`:
 
 1. writes the world record: for each HC-SR04 what it measures now (its cone, noise and maximum
    range from the scenario, :meth:`~hil_emulator.sensors.Rangers.sample`; 0 = nothing heard),
+   the side pair's too when the scenario fits it (``[sensors.ranger] side``; 0 otherwise),
    the CMPS03 heading register (offset, hard iron, noise; a compass fault clears the compass
    bit, so the part NACKs), the encoder totals from the wheels' rotation;
 2. reads the output record: the pulse widths the firmware commands go to the Sabertooth model,
@@ -47,12 +48,12 @@ from hil_emulator.faults import FaultError, FaultPlan
 from hil_emulator.plant import Plant
 from hil_emulator.rig import fault_schedule
 from hil_emulator.scenario import Scenario
-from hil_emulator.sensors import RANGERS
+from hil_emulator.sensors import RANGERS, SIDE_RANGERS
 from hil_emulator.trace import TraceWriter
 from hil_emulator.wire import WireFaults
 from pi_controller.errors import UGVError
 
-WORLD = struct.Struct("<I3HHIiiII")
+WORLD = struct.Struct("<I3HHIiiI2H")
 """World record, world → harness, 32 bytes (CHANNEL.md)."""
 OUT = struct.Struct("<IHHQ2I2IHHI")
 """Output record, harness → world, 40 bytes (CHANNEL.md)."""
@@ -126,24 +127,31 @@ class FirmwareWorld:
         self._faults = fault_schedule(plan)
         self._sent = 0
         self._taken = 0
-        self._ranges = [0] * len(RANGERS)
+        self._ranges = [0] * len(self.plant.rangers.names)
+        """The channel's distance of each fitted ranger in firing order (mm, 0: nothing heard);
+        the side pair's last two when fitted."""
 
     def world_record(self, stop: bool = False) -> bytes:
         """The world now, for the next step (``stop``: the harness ends after it).
 
-        One ranger is measured afresh per record, in turn (each every third step: 3 ms, 4 mm
-        at the vehicle's top speed, about its noise); the others keep their last distance.
+        One ranger is measured afresh per record, in the firmware's firing order (left, front,
+        right, then side_left, side_right when the scenario fits the side pair): each every
+        third step, 3 ms, 4 mm at the vehicle's top speed, about its noise (every fifth with
+        the pair, 5 ms, 7 mm); the others keep their last distance. Without the pair its two
+        distances are 0, the channel's silent pair.
         """
         plant = self.plant
         self._apply_faults()
         veh = plant.vehicle
-        i = self._sent % len(RANGERS)
+        i = self._sent % len(self._ranges)
         self._ranges[i] = self.range_mm(plant.rangers.sample(i, self.t_s, plant.world, veh.x,
                                                              veh.y, veh.theta, plant.faults))
+        forward = self._ranges[:len(RANGERS)]
+        side = self._ranges[len(RANGERS):] or [0] * len(SIDE_RANGERS)
         heading = plant.heading_register()
         enc_left, enc_right = plant.encoder_totals()
-        record = WORLD.pack(self._sent, *self._ranges, heading or 0,
-                            0 if heading is None else 1, enc_left, enc_right, 1 if stop else 0, 0)
+        record = WORLD.pack(self._sent, *forward, heading or 0, 0 if heading is None else 1,
+                            enc_left, enc_right, 1 if stop else 0, *side)
         self._sent += 1
         return record
 
