@@ -38,9 +38,11 @@ import os
 import socket
 import struct
 import subprocess
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,6 +54,8 @@ from hil_emulator.sensors import RANGERS, SIDE_RANGERS
 from hil_emulator.trace import TraceWriter
 from hil_emulator.wire import WireFaults
 from pi_controller.errors import UGVError
+from protocol import Hello, StreamDecoder
+from protocol.messages import Sender, types_sent_by
 
 WORLD = struct.Struct("<I3HHIiiI2H")
 """World record, world → harness, 32 bytes (CHANNEL.md)."""
@@ -68,6 +72,9 @@ PACINGS = {"realtime": "realtime", "max": "lockstep"}
 STEP_S = 0.001
 MAX_RANGE_CHANNEL_MM = 4000
 """The channel's largest distance; the HC-SR04 hears nothing farther."""
+HELLO_WAIT_S = 0.2
+"""How long :func:`boot_hello` runs the firmware for its hello, s simulated (both builds of
+both boards say it 4-5 ms after power-on)."""
 NOT_APPLICABLE = {"vanish": "the pty belongs to the harness",
                   "reset": "the firmware's watchdog is its own",
                   "echo-stuck-high": "the channel has no held-high echo line"}
@@ -97,6 +104,13 @@ def check_faults(plan: FaultPlan) -> None:
         if fault.name in NOT_APPLICABLE:
             raise FaultError(f"fault {fault.name!r} does not apply with --firmware: "
                              f"{NOT_APPLICABLE[fault.name]}")
+
+
+def build_elf(board: str, side_rangers: bool) -> Path:
+    """The ELF ``make -C arduino_firmware`` builds for ``board``: the three-ranger vehicle
+    (target ``uno``, ``mega``) or with the side ranger pair (``uno-side``, ``mega-side``)."""
+    target = f"{board}-side" if side_rangers else board
+    return FIRMWARE_DIR / "build" / target / f"ugv-fw-{target}.elf"
 
 
 def check_files(elf: Path, harness: Path = HARNESS) -> None:
@@ -278,6 +292,8 @@ class FirmwareLoop:
                 if stop:
                     break
                 stop = next_stop
+        except (BrokenPipeError, ConnectionResetError):  # it hung up with records unread
+            raise _stopped(proc) from None
         finally:
             ours.close()
             try:
@@ -305,13 +321,55 @@ class FirmwareLoop:
                           self.harness_log)
 
 
+def boot_hello(scenario: Scenario, elf: Path, board: str, harness: Path = HARNESS) -> Hello:
+    """The hello ``elf`` says at power-on on ``board``, read off the pty of a short lock-step
+    run in ``scenario``'s world (at most :data:`HELLO_WAIT_S`, a pty of its own); raise
+    FirmwareLoopError when the harness or the ELF is missing, the harness fails, or no hello
+    comes."""
+    with tempfile.TemporaryDirectory(prefix="ugv-fw-hello-") as tmp:
+        link = Path(tmp) / "tty"
+        loop = FirmwareLoop(scenario, elf, board=board, speed="max", link=str(link),
+                            until_s=HELLO_WAIT_S, harness=harness)
+        decoder = StreamDecoder(accept=types_sent_by(Sender.FIRMWARE))
+        pty = None
+        try:
+            with closing(loop.steps()) as steps:
+                for _ in steps:  # the pty is linked once the first step has run
+                    if pty is None:
+                        pty = os.open(link, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
+                    try:
+                        data = os.read(pty, 4096)
+                    except BlockingIOError:
+                        continue
+                    for received in decoder.feed(data):
+                        if isinstance(received.message, Hello):
+                            return received.message
+        finally:
+            if pty is not None:
+                os.close(pty)
+    raise FirmwareLoopError(f"the firmware {elf} said no hello in its first "
+                            f"{HELLO_WAIT_S * 1000:.0f} ms on the {board}: is it a ugv-fw build "
+                            f"for the {board}? (build them with: {BUILD_HINT})")
+
+
 def _recv_exactly(sock: socket.socket, n: int, proc: subprocess.Popen) -> bytes:
     data = b""
     while len(data) < n:
         chunk = sock.recv(n - len(data))
         if not chunk:
-            proc.wait(timeout=10)
-            raise FirmwareLoopError(f"the harness stopped (exit {proc.returncode}): "
-                                    f"{proc.stderr.read().decode(errors='replace').strip()}")
+            raise _stopped(proc)
         data += chunk
     return data
+
+
+STOPPED_LINES = 4
+"""The last lines of the harness' stderr an error shows (simavr repeats a crash's line)."""
+
+
+def _stopped(proc: subprocess.Popen) -> FirmwareLoopError:
+    """The error for a harness that hung up: its exit status and the end of what it said."""
+    proc.wait(timeout=10)
+    said = proc.stderr.read().decode(errors="replace").strip().splitlines()
+    cut = f"[{len(said) - STOPPED_LINES} lines before] " if len(said) > STOPPED_LINES else ""
+    return FirmwareLoopError(f"the harness stopped (exit {proc.returncode}): {cut}"
+                             + "\n".join(said[-STOPPED_LINES:]))
