@@ -1,6 +1,8 @@
 """`ugv emulate SCENARIO --firmware PATH.elf`: the real firmware in the loop (firmware_loop.py).
 
-The options this mode adds to `ugv emulate`, and the run they start: the harness owns the pty
+The options this mode adds to `ugv emulate`, the check of the ELF against the scenario (the
+three-ranger build or the side ranger one, as the scenario fits the side pair: the host's hello
+check on the ELF's boot hello, before the run), and the run they start: the harness owns the pty
 at ``--link`` (its path printed on stdout, as the Python emulator prints its own), the world
 feeds the ELF's pins from the scenario's plant; SIGTERM or SIGINT ends the run and the summary
 goes to stderr as JSON.
@@ -15,8 +17,16 @@ import sys
 from pathlib import Path
 
 from hil_emulator.faults import FaultError, FaultPlan
-from hil_emulator.firmware_loop import BOARDS, FirmwareLoop, FirmwareLoopError
+from hil_emulator.firmware_loop import (
+    BOARDS,
+    FirmwareLoop,
+    FirmwareLoopError,
+    boot_hello,
+    build_elf,
+)
 from hil_emulator.scenario import Scenario
+from pi_controller.link.session import HandshakeError, check_versions
+from protocol import BASE, WITH_SIDE_RANGERS
 
 REALTIME_SLACK = 1.05
 """Realtime: wall time over simulated time beyond which the run is reported as lagging."""
@@ -31,19 +41,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --firmware: the board the ELF is built for (default uno)")
 
 
-def check_rangers(side_rangers: bool) -> None:
-    """Raise FirmwareLoopError for the side ranger pair: the harness feeds the sketch's three
-    rangers only."""
-    if side_rangers:
-        raise FirmwareLoopError("the side rangers do not run with --firmware: the harness "
-                                "feeds the sketch's three rangers only (leave out "
-                                "--side-rangers, or the scenario's [sensors.ranger] side)")
+def check_rangers(scenario: Scenario, elf: Path, board: str) -> None:
+    """Raise FirmwareLoopError unless ``elf`` is the build ``scenario`` needs: with the side
+    ranger pair (``[sensors.ranger] side``, ``--side-rangers``) the side ranger build, else the
+    three-ranger one. The ELF's boot hello (:func:`~hil_emulator.firmware_loop.boot_hello`) is
+    put to the controller's own check; a mismatch names the build to run instead."""
+    side = scenario.sensors.ranger.side
+    hello = boot_hello(scenario, elf, board)
+    try:
+        check_versions(hello, WITH_SIDE_RANGERS if side else BASE)
+    except HandshakeError as error:
+        if hello.msgset == BASE.hash and side:
+            raise FirmwareLoopError(
+                f"{elf} is a three-ranger build (its hello: message set {BASE.hash:04X}), and "
+                f"{scenario.name} fits the side ranger pair: run the {board}'s side ranger "
+                f"build, {build_elf(board, True)} (make -C arduino_firmware {board}-side), or "
+                "leave out --side-rangers") from None
+        if hello.msgset == WITH_SIDE_RANGERS.hash and not side:
+            raise FirmwareLoopError(
+                f"{elf} is the side ranger build (its hello: message set "
+                f"{WITH_SIDE_RANGERS.hash:04X}), and {scenario.name} has no side ranger pair: "
+                "add --side-rangers (or the scenario's [sensors.ranger] side = true), or run "
+                f"the {board}'s three-ranger build, {build_elf(board, False)} "
+                f"(make -C arduino_firmware {board})") from None
+        raise FirmwareLoopError(f"{elf}: {error}") from None
 
 
 def run(args: argparse.Namespace, scenario: Scenario, faults: FaultPlan) -> int:
     """`ugv emulate` with ``--firmware``: run until stopped or ``--until``; 0 when it ran."""
     try:
-        check_rangers(scenario.sensors.ranger.side)
+        check_rangers(scenario, Path(args.firmware), args.board)
         loop = FirmwareLoop(scenario, Path(args.firmware), board=args.board, speed=args.speed,
                             link=args.link, faults=faults, trace_path=args.trace,
                             until_s=args.until)

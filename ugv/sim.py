@@ -259,7 +259,7 @@ def load_inputs(args: argparse.Namespace) -> tuple[Scenario, str]:
         FaultPlan.parse(args.fault).check_fitted(scenario.sensors.ranger.names)
         if args.firmware:
             check_files(Path(args.firmware))
-            firmware_cli.check_rangers(scenario.sensors.ranger.side)
+            firmware_cli.check_rangers(scenario, Path(args.firmware), args.board)
     except (ScenarioError, FaultError, FirmwareLoopError) as error:
         raise UGVError(str(error)) from None
     if args.controller and not args.trajectory:

@@ -22,7 +22,6 @@ import tempfile
 from pathlib import Path
 
 from hil_emulator.faults import FaultError
-from hil_emulator.firmware_cli import check_rangers
 from hil_emulator.firmware_loop import FirmwareLoopError, check_faults, check_files
 from hil_emulator.realism import PROFILES
 from hil_emulator.scenario import Scenario, load_scenario, with_side_rangers
@@ -48,7 +47,6 @@ def check_options(options: RunOptions) -> None:
         if options.firmware is not None:
             check_files(Path(options.firmware))
             check_faults(plan)
-            check_rangers(options.side_rangers)
     except (InProcessError, FirmwareLoopError, FaultError) as error:
         raise RunnerError(str(error)) from None
 
@@ -80,8 +78,8 @@ def run_case_with_firmware(case: Case, options: RunOptions) -> dict:
     with tempfile.TemporaryDirectory(prefix="ugv-sweep-fw-") as tmp:
         out = Path(tmp)
         try:
-            scenario = load_scenario(write_case(case, out / f"{case.name}.toml"),
-                                     options.profile)
+            scenario = fitted(load_scenario(write_case(case, out / f"{case.name}.toml"),
+                                            options.profile), options)
             summary = run_sim(scenario, out / "run", navigator=options.navigator,
                               faults=list(options.faults), firmware=options.firmware,
                               board=options.board)
