@@ -4,8 +4,10 @@ plant on its world channel (hil_emulator/firmware_loop.py).
 A host written here speaks the wire protocol on the harness' pty between lock-step steps
 (handshake, frame rate, failsafe, a bad line); then `ugv sim --firmware` runs the real
 controller process on two thesis scenarios and its outcomes are compared with the Python
-impersonation's. The builds come from tests/firmware's own fixtures: a missing toolchain is a
-failure naming the packages, never a skip.
+impersonation's. The side ranger builds run `ugv sim --firmware --side-rangers` down a corridor
+whose walls stand at two different distances from the flanks; a build that does not fit the
+scenario is refused before anything runs. The builds come from tests/firmware's own fixtures:
+a missing toolchain is a failure naming the packages, never a skip.
 """
 
 import itertools
@@ -21,15 +23,30 @@ import serial
 
 from hil_emulator.faults import FaultError, FaultPlan
 from hil_emulator.firmware_loop import (
+    BOARDS,
     HARNESS,
     OUT,
     WORLD,
     FirmwareLoop,
     FirmwareLoopError,
     FirmwareWorld,
+    build_elf,
 )
-from hil_emulator.scenario import load_scenario
-from protocol import Event, Hello, HostHello, Motor, SensorFrame, StreamDecoder, encode
+from hil_emulator.scenario import Scenario, load_scenario, with_side_rangers
+from pi_controller.logs.fieldlog import read_log
+from protocol import (
+    WITH_SIDE_RANGERS,
+    Event,
+    Hello,
+    HostHello,
+    Motor,
+    ProtocolError,
+    SensorFrame,
+    SideRanges,
+    StreamDecoder,
+    codec_for,
+    encode,
+)
 from protocol.messages import (
     MESSAGE_SET_HASH,
     PROTOCOL_VERSION,
@@ -195,12 +212,14 @@ def test_sensor_faults_reach_the_world_records() -> None:
 
 
 def sim(tmp_path: Path, scenario: str, *args: str) -> dict:
-    out = tmp_path / f"{scenario}-{'fw' if args else 'py'}"
+    """`ugv sim SCENARIO --json` at max speed: its summary, with ``out`` (the run's files) and
+    ``stderr``."""
+    out = tmp_path / f"{Path(scenario).stem}-{'fw' if args else 'py'}"
     proc = subprocess.run([sys.executable, "-m", "ugv", "sim", scenario, "--json", "--speed",
                            "max", "--out", str(out), *args],
                           capture_output=True, text=True, timeout=1200, check=False)
     assert proc.stdout, proc.stderr[-2000:]
-    return json.loads(proc.stdout.splitlines()[-1])
+    return {**json.loads(proc.stdout.splitlines()[-1]), "out": out, "stderr": proc.stderr}
 
 
 PATH_TOLERANCE = 0.05
@@ -229,3 +248,111 @@ def test_thesis_scenarios_with_the_real_firmware_match_the_impersonation(
                                                    impersonated["collided"])
     ratio = real["path_length_m"] / impersonated["path_length_m"]
     assert abs(ratio - 1) <= PATH_TOLERANCE, ratio
+
+
+SIDE_WALLS = str(Path(__file__).with_name("scenarios") / "side_walls.toml")
+SIDE_LEFT_MM, SIDE_RIGHT_MM = 300, 175    # from the flanks to the walls on the driven line
+RANGER_TOLERANCE_MM = 10                  # the harness' world distances reach the frames
+                                          # within 1 cm (tests/firmware/test_fil.py)
+
+
+def test_world_records_carry_the_side_pair_at_offset_28() -> None:
+    def records(scenario: Scenario) -> list[bytes]:
+        world = FirmwareWorld(scenario)
+        out = []
+        for step in range(10):
+            out.append(world.world_record())
+            world.advance()
+            world.take_output(OUT.pack(step, 0, 0, (step + 1) * 1000, 0, 0, 0, 0, 0, 0, 0))
+        return out
+
+    three = records(load_scenario(SIDE_WALLS))
+    assert all(len(r) == WORLD.size == 32 and r[28:32] == bytes(4) for r in three)
+    side = [WORLD.unpack(r) for r in records(with_side_rangers(load_scenario(SIDE_WALLS)))]
+    # one ranger afresh per step in the firmware's order, left, front, right, side_left,
+    # side_right (fields 1-3 and the last two, 0 until first measured); noise-free, at rest
+    heard = [tuple(int(mm > 0) for mm in (*r[1:4], *r[9:])) for r in side[:5]]
+    assert heard == [(1, 0, 0, 0, 0), (1, 1, 0, 0, 0), (1, 1, 1, 0, 0), (1, 1, 1, 1, 0),
+                     (1, 1, 1, 1, 1)]
+    assert all(r[9:] == (SIDE_LEFT_MM, SIDE_RIGHT_MM) for r in side[4:])
+
+
+@pytest.fixture(scope="module", params=BOARDS)
+def side_run(request: pytest.FixtureRequest, elves: dict[str, Path], smoke_harness: Path,
+             tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """`ugv sim side_walls --firmware <the board's side ranger build> --side-rangers`."""
+    board = request.param
+    elf = build_elf(board, side_rangers=True)
+    assert elf.is_file(), elf  # `make all` (the elves fixture) builds the side builds too
+    return sim(tmp_path_factory.mktemp(f"side-{board}"), SIDE_WALLS, "--firmware", str(elf),
+               "--board", board, "--side-rangers")
+
+
+def side_log(run: dict) -> tuple[list[dict], list[object]]:
+    """The run's field-log cycles and every line the controller read, decoded in the side
+    ranger message set (None: a line that does not decode)."""
+    log = read_log(next((run["out"] / "log").glob("ugv-*.jsonl")))
+    decode = codec_for(WITH_SIDE_RANGERS).decode
+    lines = []
+    for raw in (r for r in log.raws if r.direction == "rx"):
+        try:
+            lines.append(decode(raw.line))
+        except ProtocolError:
+            lines.append(None)
+    return log.cycles, lines
+
+
+def test_side_build_reads_the_true_side_distances_in_the_loop(side_run: dict) -> None:
+    assert side_run["reached"] and not side_run["collided"], side_run
+    assert side_run["controller_exit"] == 0 and side_run["cycles"] > 100
+    truth = {}
+    for line in (side_run["out"] / "trace.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        if record.get("type") == "frame":
+            truth[record["seq"]] = record["truth"]["sensors"]["range_true_m"]
+    cycles, _ = side_log(side_run)
+    for cycle in cycles:
+        frame, true_m = cycle["frame"], truth[cycle["frame"]["seq"]]
+        # the walls beside the body all the way (the navigator keeps to the driven line)
+        assert abs(true_m["side_left"] * 1000 - SIDE_LEFT_MM) <= 20, true_m
+        assert abs(true_m["side_right"] * 1000 - SIDE_RIGHT_MM) <= 20, true_m
+        for ranger in ("side_left", "side_right"):
+            assert abs(frame[f"{ranger}_mm"] - true_m[ranger] * 1000) <= RANGER_TOLERANCE_MM, (
+                ranger, frame, true_m)
+
+
+def test_side_build_says_85d8_and_sends_an_r_before_every_s(side_run: dict) -> None:
+    _, lines = side_log(side_run)
+    # the controller opens the pty while the firmware runs: its first line may be cut short
+    assert side_run["bad_lines_firmware"] == 0 and side_run["bad_lines_host"] <= 1
+    assert None not in lines[1:]
+    hellos = [m for m in lines if isinstance(m, Hello)]
+    assert hellos and all(h.msgset == WITH_SIDE_RANGERS.hash for h in hellos)
+    body = [m for m in lines if isinstance(m, SideRanges | SensorFrame)]
+    body = body[1:] if isinstance(body[0], SensorFrame) else body  # its R before the first line
+    assert len(body) > 200
+    for side, frame in zip(body[0::2], body[1::2], strict=True):
+        assert isinstance(side, SideRanges) and isinstance(frame, SensorFrame)
+        assert side.t_ms == frame.t_ms and (side.seq + 1) % 65536 == frame.seq
+
+
+@pytest.mark.parametrize(("side_elf", "flags", "advice"), [
+    (False, ("--side-rangers",), "run the uno's side ranger build, {side}"),
+    (True, (), "add --side-rangers (or the scenario's [sensors.ranger] side = true), or run "
+               "the uno's three-ranger build, {three}"),
+])
+def test_a_build_that_does_not_fit_the_scenario_is_refused_before_the_run(
+        tmp_path: Path, elves: dict[str, Path], smoke_harness: Path, side_elf: bool,
+        flags: tuple[str, ...], advice: str) -> None:
+    elf = build_elf("uno", side_elf)
+    want = advice.format(side=build_elf("uno", True), three=build_elf("uno", False))
+    refused = sim(tmp_path, SIDE_WALLS, "--firmware", str(elf), *flags)
+    assert refused["exit"] == 4 and want in refused["error"], refused
+    assert ("message set 85D8" if side_elf else "message set EA40") in refused["error"]
+    assert not refused["out"].exists()  # nothing ran
+    link = tmp_path / "tty"
+    emulate = subprocess.run([sys.executable, "-m", "ugv", "emulate", SIDE_WALLS, "--firmware",
+                              str(elf), "--link", str(link), *flags],
+                             capture_output=True, text=True, timeout=60, check=False)
+    assert emulate.returncode == 1 and want in emulate.stderr and not emulate.stdout
+    assert "Traceback" not in emulate.stderr and not link.exists()

@@ -6,7 +6,8 @@ lock-step the harness does not wait for the controller process, so a firmware ru
 repeatable to the frame: the cases are two hand-made scenes whose outcome does not hang on a
 frame (a clear run to the goal, a box well off the line), so outcome and path are compared —
 the path within 5 %, the firmware loop's tolerance on the thesis' scenarios
-(tests/hil/test_firmware_loop.py).
+(tests/hil/test_firmware_loop.py). With `--side-rangers` the pair reaches the firmware runs too:
+the three-ranger ELF is then refused, case by case, naming the side ranger build.
 """
 
 import json
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from hil_emulator.firmware_loop import build_elf
 from lab.sweep.rows import ROW_FIELDS
 from ugv.cli import main as ugv
 
@@ -69,3 +71,19 @@ def test_a_missing_elf_is_refused_before_running(tmp_path: Path, capsys) -> None
     assert "none.elf is missing; build it with: make -C arduino_firmware simavr" in \
         capsys.readouterr().err
     assert not out.exists()
+
+
+def test_side_rangers_reach_the_firmware_runs(tmp_path: Path, smoke_harness: Path,
+                                              elves: dict[str, Path], capsys) -> None:
+    # the three-ranger ELF with the pair fitted: each case is refused at the ELF's hello,
+    # naming the side ranger build (a case run without the pair would succeed instead)
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    (scenes / "clear.toml").write_text(SCENE.format(name="clear", obstacles=""))
+    out = tmp_path / "rows.jsonl"
+    assert ugv(["sweep", str(scenes), "--workers", "1", "--json", "--out", str(out),
+                "--firmware", str(elves["uno"]), "--side-rangers"]) == 1
+    capsys.readouterr()
+    [row] = rows(out)
+    assert row["side_rangers"] is True and row["outcome"] == "error"
+    assert f"run the uno's side ranger build, {build_elf('uno', True)}" in row["error"]
