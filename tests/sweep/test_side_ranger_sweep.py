@@ -1,18 +1,16 @@
 """Sweeps with the side ranger pair: the option reaches the run (the case's vehicle carries the
-pair, the row says so), the report's command reproduces it, resuming tells the two apart, and
-the firmware in the loop refuses it."""
+pair, the row says so), the report's command reproduces it, resuming tells the two apart (with
+the firmware in the loop: tests/sweep/test_firmware_sweep.py)."""
 
 import dataclasses
 from pathlib import Path
-
-import pytest
 
 from lab.sweep.cases import CaseKey, case_from_file, make_case
 from lab.sweep.cli import row_key, run_key
 from lab.sweep.options import RunOptions
 from lab.sweep.report import markdown
 from lab.sweep.rows import ROW_FIELDS
-from lab.sweep.runner import RunnerError, check_options, run_case
+from lab.sweep.runner import run_case
 
 CORRIDOR = Path(__file__).parents[1] / "hil" / "scenarios" / "straight_corridor.toml"
 
@@ -42,9 +40,3 @@ def test_the_report_command_carries_side_rangers() -> None:
     assert ("`ugv sim cases/corridor-s0-i0.toml --inprocess --navigator guarded --profile "
             "field --side-rangers`") in markdown([row])
 
-
-def test_the_firmware_in_the_loop_refuses_side_rangers(tmp_path) -> None:
-    elf = tmp_path / "fw.elf"
-    elf.write_bytes(b"\x7fELF")
-    with pytest.raises(RunnerError, match="side rangers do not run with --firmware"):
-        check_options(RunOptions("guarded", "field", firmware=str(elf), side_rangers=True))
