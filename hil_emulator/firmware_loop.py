@@ -72,6 +72,8 @@ PACINGS = {"realtime": "realtime", "max": "lockstep"}
 STEP_S = 0.001
 MAX_RANGE_CHANNEL_MM = 4000
 """The channel's largest distance; the HC-SR04 hears nothing farther."""
+STOPPED_LINES = 4
+"""The last lines of the harness' stderr an error shows (simavr repeats a crash's line)."""
 HELLO_WAIT_S = 0.2
 """How long :func:`boot_hello` runs the firmware for its hello, s simulated (both builds of
 both boards say it 4-5 ms after power-on)."""
@@ -360,10 +362,6 @@ def _recv_exactly(sock: socket.socket, n: int, proc: subprocess.Popen) -> bytes:
             raise _stopped(proc)
         data += chunk
     return data
-
-
-STOPPED_LINES = 4
-"""The last lines of the harness' stderr an error shows (simavr repeats a crash's line)."""
 
 
 def _stopped(proc: subprocess.Popen) -> FirmwareLoopError:
