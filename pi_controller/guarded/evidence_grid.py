@@ -7,8 +7,14 @@ reading updates the cells of its cone:
 - a return at range R adds ``hit_evidence`` to every cell on the arc at R across the cone (the
   echo could have come from anywhere on it; repeated readings from other poses and the free-space
   clearing of the other cones narrow it down);
-- the part of the cone nearer than the arc — and, for "no echo", the whole cone out to the
-  ranger's maximum range — loses ``free_evidence``;
+- the part of the cone nearer than the arc loses ``free_evidence`` (the sound went through);
+- "no echo" says less near the body: a flat face turned more than the HC-SR04's visibility
+  angle from the beam axis sends the sound away and is silent too (Leonard and Durrant-Whyte,
+  *Directed Sonar Sensing for Mobile Robot Navigation*, 1992), and a few degrees of turn take
+  a face heard at a slant past that angle. So a silent cone takes only ``no_echo_evidence``
+  from the cells within ``no_echo_near_m`` of the ranger — a face heard there stays in the map
+  while the body turns beside it — and ``free_evidence`` from the rest out to the ranger's
+  maximum range, so what a mover left behind at a distance is forgotten at once;
 - all evidence decays as ``exp(−Δt / decay_time_s)``, so what moved away unseen is forgotten;
 - the cells under the body are emptied (nothing solid can be where the vehicle is).
 
@@ -53,6 +59,8 @@ class GridParams:
     occupied_evidence: float = 0.5
     decay_time_s: float = 6.0
     recentre_m: float = 1.0
+    no_echo_evidence: float = 0.1
+    no_echo_near_m: float = 1.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.cell_m <= self.size_m / 8.0:
@@ -63,16 +71,20 @@ class GridParams:
         if self.decay_time_s <= 0.0 or self.free_evidence < 0.0:
             raise ValueError("evidence grid: decay_time_s must be positive and free_evidence "
                              "not negative")
+        if not 0.0 <= self.no_echo_evidence <= self.free_evidence or self.no_echo_near_m < 0.0:
+            raise ValueError("evidence grid: need 0 <= no_echo_evidence <= free_evidence and "
+                             "no_echo_near_m >= 0")
 
 
 class _ConeTemplate:
     """Sample points covering one ranger's cone, in the body frame, sorted by range.
 
     Rings every 0.7 cell out to the maximum range; on each ring, points no more than 0.7 cell
-    apart across the cone, so every cell the cone crosses gets at least one sample.
+    apart across the cone, so every cell the cone crosses gets at least one sample. Samples
+    [0, ``near_end``) lie within ``near_m`` (m) of the ranger.
     """
 
-    def __init__(self, mount: RangerMount, cell_m: float) -> None:
+    def __init__(self, mount: RangerMount, cell_m: float, near_m: float) -> None:
         step = 0.7 * cell_m
         rings = np.arange(step / 2.0, mount.max_range_m + step / 2.0, step)
         xs, ys, rs = [], [], []
@@ -85,6 +97,7 @@ class _ConeTemplate:
         self.x = np.concatenate(xs)
         self.y = np.concatenate(ys)
         self.r = np.concatenate(rs)
+        self.near_end = int(np.searchsorted(self.r, near_m))
         self.step_m = step
         self.max_range_m = mount.max_range_m
 
@@ -130,7 +143,7 @@ class EvidenceGrid:
         self.x0_m = 0.0
         self.y0_m = 0.0
         self._t_s: float | None = None
-        self._cones = [_ConeTemplate(m, p.cell_m) for m in geometry.rangers]
+        self._cones = [_ConeTemplate(m, p.cell_m, p.no_echo_near_m) for m in geometry.rangers]
         self._passed: deque[np.ndarray] = deque(maxlen=PASSED_KEPT)
         self._decay_s = p.decay_time_s
         self._centre_on(0.0, 0.0)
@@ -267,11 +280,16 @@ class EvidenceGrid:
         flat = ij[0] * self.cells + ij[1]
         grid = self._evidence.reshape(-1)  # a view: the grid is always C-contiguous
         self._changed()
-        if free_end and p.free_evidence:
+        if range_m is None:      # silence: the weaker loss near the ranger, then the full one
+            near = cone.near_end
+            cells = flat[:near][inside[:near]]
+            grid[cells] = np.maximum(grid[cells] - p.no_echo_evidence, 0.0)
+            cells = flat[near:free_end][inside[near:free_end]]
+            grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
+        elif free_end:
             cells = flat[:free_end][inside[:free_end]]
             grid[cells] = np.maximum(grid[cells] - p.free_evidence, 0.0)
-            if range_m is not None:
-                self._passed.append(cells)
+            self._passed.append(cells)
         if range_m is not None:
             keep = inside[arc_start:arc_end]
             cells = flat[arc_start:arc_end][keep]

@@ -77,21 +77,40 @@ def test_decay_scales_every_cell_after_returns_shifts_and_a_rebase():
     assert np.array_equal(grid.evidence, before * factor)
 
 
-def test_no_echo_and_a_farther_return_clear_what_moved_away(rect):
+def test_no_echo_near_the_ranger_clears_slowly_and_a_farther_return_at_once(rect):
+    """A face 0.9 m from the front ranger (within no_echo_near_m): silence may be a face turned
+    from the beam, so it takes 0.1 a frame; a return from beyond shows the way free."""
     grid = EvidenceGrid(CH3_VEHICLE)
     pose = Pose(0.0, 0.0, 0.0)
     rect(grid, 1.0, -0.05, 1.1, 0.05)
     assert grid.occupied(1.05, 0.0)
     grid.update(0.0, pose, (None, 1.0 - 0.125 + 0.05, None))  # still there: kept
     assert grid.occupied(1.05, 0.0)
-    for k in range(4):                                        # gone: no echo, four frames
-        grid.update(0.02 * (k + 1), pose, (None, None, None))
+    silence = (None, None, None)
+    for k in range(20):     # gone, or a face turned from the beam: no echo, slowly (4 - 20 × 0.1)
+        grid.update(0.02 * (k + 1), pose, silence)
+    assert grid.occupied(1.05, 0.0)
+    for k in range(20, 40):                                   # and at last forgotten
+        grid.update(0.02 * (k + 1), pose, silence)
     assert not grid.occupied(1.05, 0.0)
     rect(grid, 1.0, -0.05, 1.1, 0.05)
     for k in range(4):                                        # gone: the wall behind it echoes
-        grid.update(0.1 + 0.02 * k, pose, (None, 2.5, None))
+        grid.update(1.0 + 0.02 * k, pose, (None, 2.5, None))
     assert not grid.occupied(1.05, 0.0)
     assert grid.occupied(0.125 + 2.5, 0.0)
+
+
+def test_no_echo_beyond_the_near_range_clears_at_once(rect):
+    """What a mover left 2 m ahead is gone after four silent frames (4 - 4 × 1.0), where 0.9 m
+    ahead it takes forty."""
+    grid = EvidenceGrid(CH3_VEHICLE)
+    pose = Pose(0.0, 0.0, 0.0)
+    rect(grid, 2.0, -0.05, 2.1, 0.05)
+    rect(grid, 0.9, 0.4, 1.0, 0.5)          # outside every cone: untouched
+    for k in range(4):
+        grid.update(0.02 * k, pose, (None, None, None))
+    assert not grid.occupied(2.05, 0.0)
+    assert grid.occupied(0.95, 0.45)
 
 
 def test_recentring_keeps_the_cells_inside_the_window():
@@ -152,6 +171,10 @@ def test_a_reading_count_that_does_not_match_the_rangers_is_an_error():
 def test_grid_settings_are_checked():
     with pytest.raises(ValueError, match="cell_m"):
         GridParams(size_m=1.0, cell_m=0.5)
+    with pytest.raises(ValueError, match="no_echo_evidence"):
+        GridParams(no_echo_evidence=1.5)
+    with pytest.raises(ValueError, match="no_echo_near_m"):
+        GridParams(no_echo_near_m=-0.1)
 
 
 def test_the_cells_a_return_passed_are_handed_out_once_and_no_echo_hands_out_none():

@@ -192,12 +192,12 @@ def test_a_return_heard_past_a_remembered_cell_forgets_it_and_silence_does_not(r
     box = route.index(1.05, 0.0)
     assert route.remembered(0.2)[box]
     silence = tuple(None for _ in G.rangers)
-    for k in range(6):                      # no echo: the grid empties the cone ...
+    for k in range(40):                     # no echo: the grid empties the cone ...
         grid.update(0.2 + 0.02 * k, START, silence)
     assert not grid.occupied(1.05, 0.0)
-    settled(route, START, GOAL, t_s=0.2, cycles=10)
-    assert route.remembered(0.4)[box]       # ... the route keeps it: a slanted wall is silent too
+    settled(route, START, GOAL, t_s=1.0, cycles=10)
+    assert route.remembered(1.2)[box]       # ... the route keeps it: a slanted wall is silent too
     front = tuple(3.5 if m.name == "front" else None for m in G.rangers)
-    grid.update(0.4, START, front)          # a return from beyond it: the sound passed there
-    settled(route, START, GOAL, t_s=0.4, cycles=10)
-    assert not route.remembered(0.6)[box]
+    grid.update(1.2, START, front)          # a return from beyond it: the sound passed there
+    settled(route, START, GOAL, t_s=1.2, cycles=10)
+    assert not route.remembered(1.4)[box]
