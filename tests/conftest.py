@@ -15,6 +15,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / "firmware"))
 from fw_tools import ARDUINO_CORE, BOARDS, FIRMWARE, make, require
 
+from hil_emulator.firmware_loop import build_elf
+
 
 @pytest.fixture(scope="session")
 def avr_build() -> subprocess.CompletedProcess[str]:
@@ -29,7 +31,7 @@ def avr_build() -> subprocess.CompletedProcess[str]:
 def elves(avr_build: subprocess.CompletedProcess[str]) -> dict[str, Path]:
     """The ELF of each board, as a user flashes it."""
     assert avr_build.returncode == 0, avr_build.stdout + avr_build.stderr
-    found = {board: FIRMWARE / "build" / board / f"ugv-fw-{board}.elf" for board in BOARDS}
+    found = {board: build_elf(board, side_rangers=False) for board in BOARDS}
     assert all(elf.is_file() for elf in found.values())
     return found
 
