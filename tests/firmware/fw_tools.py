@@ -7,6 +7,7 @@ a firmware it did not build.
 import re
 import shutil
 import subprocess
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -77,3 +78,21 @@ def run_smoke(harness: Path, elf: Path, log: Path, *extra: str) -> SmokeRun:
                           capture_output=True, text=True, timeout=300, check=False)
     print(done.stdout)
     return SmokeRun(done.stdout, log.read_bytes() if log.is_file() else b"", done.returncode)
+
+
+def smoke_runner(harness: Path, elves: dict[str, Path], tmp: pytest.TempPathFactory,
+                 *flags: str) -> Callable[..., SmokeRun]:
+    """``run(board, scenario, *extra)``: the harness' scenario on ``elves[board]`` with
+    ``flags`` and ``extra``, each combination run once and then remembered."""
+    runs: dict[tuple[str, ...], SmokeRun] = {}
+
+    def run(board: str, name: str, *extra: str) -> SmokeRun:
+        key = (board, name, *extra)
+        if key not in runs:
+            label = "-".join((board, *(flag.lstrip("-") for flag in flags), name))
+            log = tmp.mktemp(label) / "uart.log"
+            runs[key] = run_smoke(harness, elves[board], log, "--board", board, *flags,
+                                  "--scenario", name, *extra)
+        return runs[key]
+
+    return run

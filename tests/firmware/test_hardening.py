@@ -8,7 +8,7 @@ and the decisive outcomes once more here from the firmware's own lines.
 from pathlib import Path
 
 import pytest
-from fw_tools import BOARDS, SmokeRun, run_smoke
+from fw_tools import BOARDS, SmokeRun, smoke_runner
 
 from protocol import Event, Hello, Pong, SensorFrame, StreamDecoder
 from protocol.messages import Sender, Status, types_sent_by
@@ -23,17 +23,7 @@ ENCODER_STEPS = 2000
 @pytest.fixture(scope="module")
 def scenario(smoke_harness: Path, elves: dict[str, Path], tmp_path_factory: pytest.TempPathFactory):
     """Run (and remember) one scenario on one board."""
-    runs: dict[tuple[str, ...], SmokeRun] = {}
-
-    def run(board: str, name: str, *extra: str) -> SmokeRun:
-        key = (board, name, *extra)
-        if key not in runs:
-            log = tmp_path_factory.mktemp(f"{board}-{name}") / "uart.log"
-            runs[key] = run_smoke(smoke_harness, elves[board], log, "--board", board,
-                                  "--scenario", name, *extra)
-        return runs[key]
-
-    return run
+    return smoke_runner(smoke_harness, elves, tmp_path_factory)
 
 
 def messages(run: SmokeRun) -> list[object]:

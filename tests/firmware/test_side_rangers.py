@@ -13,7 +13,7 @@ import itertools
 from pathlib import Path
 
 import pytest
-from fw_tools import BOARDS, SmokeRun, run_smoke
+from fw_tools import BOARDS, SmokeRun, run_smoke, smoke_runner
 
 from protocol import (
     WITH_SIDE_RANGERS,
@@ -48,17 +48,7 @@ CODEC = codec_for(WITH_SIDE_RANGERS)
 def side_scenario(smoke_harness: Path, side_elves: dict[str, Path],
                   tmp_path_factory: pytest.TempPathFactory):
     """Run (and remember) one scenario of the harness on one board's side ranger build."""
-    runs: dict[tuple[str, ...], SmokeRun] = {}
-
-    def run(board: str, name: str, *extra: str) -> SmokeRun:
-        key = (board, name, *extra)
-        if key not in runs:
-            log = tmp_path_factory.mktemp(f"{board}-side-{name}") / "uart.log"
-            runs[key] = run_smoke(smoke_harness, side_elves[board], log, "--board", board,
-                                  "--side-rangers", "--scenario", name, *extra)
-        return runs[key]
-
-    return run
+    return smoke_runner(smoke_harness, side_elves, tmp_path_factory, "--side-rangers")
 
 
 def side_messages(run: SmokeRun) -> list[object]:
