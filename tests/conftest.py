@@ -13,9 +13,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "firmware"))
-from fw_tools import ARDUINO_CORE, BOARDS, FIRMWARE, make, require
-
-from hil_emulator.firmware_loop import build_elf
+from fw_tools import ARDUINO_CORE, FIRMWARE, built_elves, make, require
 
 
 @pytest.fixture(scope="session")
@@ -30,10 +28,7 @@ def avr_build() -> subprocess.CompletedProcess[str]:
 @pytest.fixture(scope="session")
 def elves(avr_build: subprocess.CompletedProcess[str]) -> dict[str, Path]:
     """The ELF of each board, as a user flashes it."""
-    assert avr_build.returncode == 0, avr_build.stdout + avr_build.stderr
-    found = {board: build_elf(board, side_rangers=False) for board in BOARDS}
-    assert all(elf.is_file() for elf in found.values())
-    return found
+    return built_elves(avr_build, side_rangers=False)
 
 
 @pytest.fixture(scope="session")

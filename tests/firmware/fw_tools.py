@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from hil_emulator.firmware_loop import build_elf
+
 FIRMWARE = Path(__file__).resolve().parents[2] / "arduino_firmware"
 APT = ("apt-get install -y --no-install-recommends gcc-avr avr-libc arduino-core-avr "
        "simavr libsimavr-dev libelf-dev doctest-dev")
@@ -96,3 +98,12 @@ def smoke_runner(harness: Path, elves: dict[str, Path], tmp: pytest.TempPathFact
         return runs[key]
 
     return run
+
+
+def built_elves(build: subprocess.CompletedProcess[str], side_rangers: bool) -> dict[str, Path]:
+    """The ELF of each board from ``build`` (``make all``), three-ranger or with the side ranger
+    pair, by board; the build must have passed and made them all."""
+    assert build.returncode == 0, build.stdout + build.stderr
+    found = {board: build_elf(board, side_rangers) for board in BOARDS}
+    assert all(elf.is_file() for elf in found.values())
+    return found
