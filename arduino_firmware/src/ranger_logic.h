@@ -7,15 +7,15 @@
 // not heard by the next), left, front, right: a sweep takes 90 ms (11 Hz); built with the side
 // pair (config.h UGV_SIDE_RANGERS), left, front, right, side_left, side_right: 150 ms
 // (6.7 Hz). After a trigger the echo must rise within RISE_TIMEOUT_US and fall within the echo
-// time of the maximum range (4 m => 23.5 ms at 340 m/s); otherwise the reading is "no echo". 5 + 23.5 < 30 ms, so one
-// measurement always ends before the next ping. An echo line already high when its ranger is
-// due is stuck: that ranger reads "no echo" and is flagged (RANGER_FAULT) until one of its
-// measurements ends cleanly.
-// A real echo is one rise then one fall (a fall first is not one), and it rises only after the module has sent its
-// 40 kHz burst (8 cycles, 200 us after the trigger). A rise sooner than ECHO_MIN_DELAY_US, or a
-// third edge during a measurement, means a floating (unplugged) or noisy line: that measurement
-// reads "no echo" and sets RANGER_FAULT too, and the ISR stops listening to the line until the
-// next trigger, so a floating pin cannot storm the CPU.
+// time of the maximum range (4 m => 23.5 ms at 340 m/s); otherwise the reading is "no echo".
+// 5 + 23.5 < 30 ms, so one measurement always ends before the next ping. An echo line already
+// high when its ranger is due is stuck: that ranger reads "no echo" and is flagged
+// (RANGER_FAULT) until one of its measurements ends cleanly.
+// A real echo is one rise then one fall (a fall first is not one), and it rises only after the
+// module has sent its 40 kHz burst (8 cycles, 200 us after the trigger). A rise sooner than
+// ECHO_MIN_DELAY_US, or a third edge during a measurement, means a floating (unplugged) or noisy
+// line: that measurement reads "no echo" and sets RANGER_FAULT too, and the ISR stops listening
+// to the line until the next trigger, so a floating pin cannot storm the CPU.
 #pragma once
 
 #include <stdint.h>
