@@ -32,6 +32,12 @@ def elves(avr_build: subprocess.CompletedProcess[str]) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="session")
+def side_elves(avr_build: subprocess.CompletedProcess[str]) -> dict[str, Path]:
+    """The ELF of each board built with the side ranger pair (UGV_SIDE_RANGERS=1), by board."""
+    return built_elves(avr_build, side_rangers=True)
+
+
+@pytest.fixture(scope="session")
 def smoke_harness(elves: dict[str, Path]) -> Path:
     """The simavr harness binary."""
     require(Path("/usr/include/simavr/sim_avr.h").is_file(), "simavr headers (libsimavr-dev)")

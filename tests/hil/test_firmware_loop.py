@@ -278,14 +278,12 @@ def test_world_records_carry_the_side_pair_at_offset_28() -> None:
 
 
 @pytest.fixture(scope="module", params=BOARDS)
-def side_run(request: pytest.FixtureRequest, elves: dict[str, Path], smoke_harness: Path,
+def side_run(request: pytest.FixtureRequest, side_elves: dict[str, Path], smoke_harness: Path,
              tmp_path_factory: pytest.TempPathFactory) -> dict:
     """`ugv sim side_walls --firmware <the board's side ranger build> --side-rangers`."""
     board = request.param
-    elf = build_elf(board, side_rangers=True)
-    assert elf.is_file(), elf  # `make all` (the elves fixture) builds the side builds too
-    return sim(tmp_path_factory.mktemp(f"side-{board}"), SIDE_WALLS, "--firmware", str(elf),
-               "--board", board, "--side-rangers")
+    return sim(tmp_path_factory.mktemp(f"side-{board}"), SIDE_WALLS, "--firmware",
+               str(side_elves[board]), "--board", board, "--side-rangers")
 
 
 def side_log(run: dict) -> tuple[list[dict], list[object]]:
