@@ -12,6 +12,15 @@ only when both cells it cuts past are free too) is searched with Dijkstra's algo
 start and goal points at its ends, is then shortened by line of sight (a vertex is dropped when
 the segment that skips it stays on free cells, sampled every half cell), which removes the
 8-connected grid's zig-zag: in an empty room the length is the straight line.
+
+The *widest way*'s clearance (:func:`widest_clearance_m`) says how tight a layout is: the
+largest distance from every wall and static obstacle that some way from the start to the goal
+keeps all along, the start's and goal's own clearance included. It is the largest level of the
+grid's clearance whose cells above it join the start to the goal (4-connected, as the graph's
+diagonal steps need both cells they cut past), found by bisection over the grid's levels: a
+way of that clearance exists on the grid, one of any level above does not. Less the
+footprint's half-width it is the room the body has to spare on each side at the narrowest
+point it must pass.
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import label
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -46,12 +56,14 @@ class Plan:
 @dataclass(frozen=True)
 class FreeGrid:
     """Free cells of a workspace: ``free[iy, ix]`` for the cell centred at
-    (x0 + ix·cell_m, y0 + iy·cell_m) (m, world)."""
+    (x0 + ix·cell_m, y0 + iy·cell_m) (m, world), and ``clearance_m[iy, ix]`` the distance (m)
+    from that centre to the nearest wall or static obstacle."""
 
     x0: float
     y0: float
     cell_m: float
     free: np.ndarray
+    clearance_m: np.ndarray
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """(iy, ix) of the cell containing (x, y) (m), clipped to the grid."""
@@ -126,8 +138,32 @@ def free_grid(scenario: Scenario, cell_m: float = CELL_M) -> FreeGrid:
     xs = b.xmin + cell_m * np.arange(math.floor((b.xmax - b.xmin) / cell_m) + 1)
     ys = b.ymin + cell_m * np.arange(math.floor((b.ymax - b.ymin) / cell_m) + 1)
     px, py = np.meshgrid(xs, ys)
-    free = static_distance(scenario, px, py) > inflation_radius_m(scenario)
-    return FreeGrid(b.xmin, b.ymin, cell_m, free)
+    clearance = static_distance(scenario, px, py)
+    return FreeGrid(b.xmin, b.ymin, cell_m, clearance > inflation_radius_m(scenario), clearance)
+
+
+def widest_clearance_m(scenario: Scenario, cell_m: float = CELL_M) -> float:
+    """The clearance (m) of the widest way from the start through the waypoints (see the
+    module docstring), to the grid's resolution; at most the start's and each waypoint's own
+    clearance."""
+    grid = free_grid(scenario, cell_m)
+    stops = [grid.cell(scenario.start.x, scenario.start.y),
+             *(grid.cell(*p) for p in scenario.waypoints)]
+    levels = np.unique(grid.clearance_m)
+
+    def joined(level: float) -> bool:
+        components, _ = label(grid.clearance_m >= level)
+        ids = {int(components[stop]) for stop in stops}
+        return len(ids) == 1 and 0 not in ids
+
+    low, high = 0, len(levels) - 1   # every cell is at least the lowest level: joined
+    while low < high:
+        mid = (low + high + 1) // 2
+        if joined(float(levels[mid])):
+            low = mid
+        else:
+            high = mid - 1
+    return float(levels[low])
 
 
 def _graph(free: np.ndarray, cell_m: float) -> coo_matrix:

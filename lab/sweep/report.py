@@ -4,8 +4,10 @@
   Wilson interval, collisions at fault and not, timeouts, give-ups, errors, the median minimum
   clearance (m) and the median ratio of path length to the shortest way over successful runs —
   then per navigator over all families the same with the at-fault contacts split into
-  static obstacles and walls, and movers (each with its share of the runs), then the worst
-  runs, each with the `ugv sim` command that reproduces it.
+  static obstacles and walls, and movers (each with its share of the runs), then per navigator
+  the same outcomes by the room the layout leaves the body (``SPARE_BINS_M``: the clearance of
+  the widest way less the footprint's half-width, :func:`spare_m`), then the worst runs, each
+  with the `ugv sim` command that reproduces it.
 - ``dashboard.png``: success rate per family with its interval (one bar per navigator), the
   histogram of minimum clearances, and thumbnails of the ``WORST_SHOWN`` worst runs: layout at
   t = 0 (movers outlined), the shortest way (dashed), the driven path and the first contact.
@@ -15,6 +17,7 @@
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -22,6 +25,8 @@ from lab.sweep.cases import Case, write_case
 from lab.sweep.stats import Tally, by_navigator, groups, tally, worst
 
 WORST_SHOWN = 12
+SPARE_BINS_M = (0.0, 0.05, 0.10, 0.15, 0.20, 0.30, 0.50)
+"""Lower edges (m) of the bins of room to spare in the report; the last bin is open above."""
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange",
                    "gave_up": "tab:purple", "error": "black"}
 
@@ -34,8 +39,44 @@ def _share(count: int, runs: int) -> str:
     return f"{100 * count / runs:.1f} %" if runs else "–"
 
 
-def markdown(rows: list[dict], title: str = "Sweep report") -> str:
-    """The text of ``report.md`` (without the worst-run list when there are no rows)."""
+def spare_m(case: Case) -> float:
+    """The room (m) the case's layout leaves the body on each side where it is tightest: the
+    widest way's clearance less the footprint's half-width."""
+    return case.widest_clearance_m - 0.5 * case.scenario().vehicle.footprint_width_m
+
+
+def _spare_bin(spare: float) -> str:
+    k = max(bisect_right(SPARE_BINS_M, spare) - 1, 0)
+    if k + 1 < len(SPARE_BINS_M):
+        return f"{SPARE_BINS_M[k]:.2f}–{SPARE_BINS_M[k + 1]:.2f}"
+    return f"≥ {SPARE_BINS_M[k]:.2f}"
+
+
+def _by_spare(rows: list[dict], cases: Mapping[str, Case]) -> list[str]:
+    spare = {row["case"]: spare_m(cases[row["case"]]) for row in rows}
+    lines = ["", "## By the room to spare", "",
+             "Room to spare: how far the widest way from start to goal keeps the footprint "
+             "from every wall and static obstacle where it is tightest (m, each side; the "
+             "grid planner's clearance less the footprint's half-width).", "",
+             "| navigator | room to spare m | runs | success | 95 % interval | collisions at "
+             "fault | collisions not at fault | timeouts | gave up |",
+             "|---|---|--:|--:|---|--:|--:|--:|--:|"]
+    for navigator, group in by_navigator(rows).items():
+        bins: dict[str, list[dict]] = {}
+        for row in sorted(group, key=lambda r: spare[r["case"]]):
+            bins.setdefault(_spare_bin(spare[row["case"]]), []).append(row)
+        for label, members in bins.items():
+            t = tally(members)
+            lo, hi = t.interval
+            lines.append(f"| {navigator} | {label} | {t.runs} | {100 * t.success_rate:.1f} % | "
+                         f"{100 * lo:.1f}–{100 * hi:.1f} % | {t.collisions_at_fault} | "
+                         f"{t.collisions_not_at_fault} | {t.timeouts} | {t.gave_up} |")
+    return lines
+
+
+def markdown(rows: list[dict], cases: Mapping[str, Case], title: str = "Sweep report") -> str:
+    """The text of ``report.md`` (without the worst-run list when there are no rows);
+    ``cases`` holds every row's case by name."""
     lines = [f"# {title}", "",
              f"{len(rows)} runs. Success: goal reached without contact; the interval is the "
              "95 % Wilson score interval. A collision is at fault when the footprint was "
@@ -66,6 +107,7 @@ def markdown(rows: list[dict], title: str = "Sweep report") -> str:
                      f"{100 * lo:.1f}–{100 * hi:.1f} % | {static} ({_share(static, t.runs)}) | "
                      f"{movers} ({_share(movers, t.runs)}) | {t.collisions_not_at_fault} | "
                      f"{t.timeouts} | {t.gave_up} | {t.errors} | {_fmt(t.median_path_ratio)} |")
+    lines += _by_spare(rows, cases)
     lines += ["", f"## Worst {min(WORST_SHOWN, len(rows))} runs", ""]
     for row in worst(rows, WORST_SHOWN):
         contact = row["contact"]
@@ -175,5 +217,5 @@ def write_report(rows: list[dict], cases: Mapping[str, Case], directory: Path,
         write_case(cases[row["case"]], directory / "cases" / f"{row['case']}.toml")
     dashboard(rows, cases, directory / "dashboard.png")
     report = directory / "report.md"
-    report.write_text(markdown(rows, title), encoding="utf-8")
+    report.write_text(markdown(rows, cases, title), encoding="utf-8")
     return report

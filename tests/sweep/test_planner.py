@@ -4,7 +4,13 @@ import math
 
 from hil_emulator.geometry import point_segment_distance
 from hil_emulator.scenario import parse_scenario
-from lab.sweep.planner import CELL_M, inflation_radius_m, plan, static_distance
+from lab.sweep.planner import (
+    CELL_M,
+    inflation_radius_m,
+    plan,
+    static_distance,
+    widest_clearance_m,
+)
 from lab.sweep.shapes import rectangle
 
 
@@ -77,3 +83,18 @@ def test_static_distance_matches_point_segment_distance() -> None:
     assert d[0] == 0.0  # inside the box
     assert math.isclose(d[1], 1.0) and math.isclose(d[2], math.hypot(0.5, 0.5))
     assert math.isclose(d[3], 0.4)  # nearer the wall than the box
+
+
+def test_the_widest_way_is_as_wide_as_the_door_it_must_pass() -> None:
+    # start and goal 0.6 m from the walls: a door of 0.8 m leaves half of it, a wider door the
+    # start's own clearance (to the grid's resolution)
+    for gap_m, clearance_m in [(0.8, 0.4), (1.0, 0.5), (2.0, 0.6)]:
+        scenario = parse_scenario(room(wall_with_gap(gap_m)), f"door{gap_m}.toml")
+        assert abs(widest_clearance_m(scenario) - clearance_m) <= CELL_M / 2
+
+
+def test_the_widest_way_takes_the_wider_of_two_doors() -> None:
+    doors = [rectangle(2.45, 0.0, 2.55, 1.0), rectangle(2.45, 1.5, 2.55, 2.7),
+             rectangle(2.45, 3.4, 2.55, 4.0)]   # 0.5 m at y = 1.25, 0.7 m at y = 3.05
+    scenario = parse_scenario(room(doors), "two_doors.toml")
+    assert abs(widest_clearance_m(scenario) - 0.35) <= CELL_M / 2

@@ -1,7 +1,7 @@
 """The report: a table row per family × navigator, the worst runs, a dashboard PNG."""
 
 from lab.sweep.cases import CaseKey, make_case
-from lab.sweep.report import markdown, write_report
+from lab.sweep.report import markdown, spare_m, write_report
 from lab.sweep.rows import ROW_FIELDS
 
 
@@ -26,7 +26,8 @@ def test_table_and_worst_runs_and_dashboard(tmp_path) -> None:
     rows += [row(rooms[6], "switch", "collision", True), row(rooms[7], "switch", "timeout")]
     rows += [row(c, "blend", "collision", i % 2 == 0, kind="mover" if i == 0 else "static")
              for i, c in enumerate(traps)]
-    text = markdown(rows)
+    cases = {c.name: c for c in rooms + traps}
+    text = markdown(rows, cases)
     assert "| room | switch | 8 | 75.0 % | 40.9–92.9 % | 1 | 0 | 1 | 0 | 0 |" in text
     assert "| trap | blend | 6 | 0.0 % | 0.0–39.0 % | 3 | 3 | 0 | 0 | 0 |" in text
     # over all families, at-fault contacts split by what was hit, each with its share of runs
@@ -40,7 +41,30 @@ def test_table_and_worst_runs_and_dashboard(tmp_path) -> None:
                                "obstacles[0] (static) at 4.0 s, at fault")
     assert worst[-1].endswith(f"`ugv sim cases/{worst[-1][3:].split('`')[0]}.toml "
                               "--inprocess --navigator switch --profile field`")
-    cases = {c.name: c for c in rooms + traps}
     write_report(rows, cases, tmp_path / "report")
     assert (tmp_path / "report" / "dashboard.png").stat().st_size > 50_000
     assert len(list((tmp_path / "report" / "cases").glob("*.toml"))) == 12
+
+
+def test_outcomes_by_the_room_to_spare() -> None:
+    rooms = [make_case(CaseKey("room", 2, i)) for i in range(8)]
+    traps = [make_case(CaseKey("trap", 2, i)) for i in range(4)]
+    for case in rooms + traps:
+        assert abs(spare_m(case) - (case.widest_clearance_m - 0.225)) < 1e-12
+    spares = [round(spare_m(c), 2) for c in rooms]
+    assert spares == [0.16, 0.17, 0.14, 0.07, 0.16, 0.18, 0.06, 0.18]
+    assert [round(spare_m(c), 2) for c in traps] == [0.58, 0.58, 0.58, 0.45]
+    rows = [row(c, "switch", "success") for c in rooms[:6]]
+    rows += [row(rooms[6], "switch", "collision", True), row(rooms[7], "switch", "timeout")]
+    rows += [row(c, "blend", "collision", i != 1) for i, c in enumerate(traps)]
+    table = [line for line in markdown(rows, {c.name: c for c in rooms + traps}).splitlines()
+             if line.startswith(("| switch | 0.", "| switch | ≥", "| blend | 0.",
+                                 "| blend | ≥"))]
+    # in order of room to spare, each bin with its runs, success, at fault, not, timeouts
+    assert [line.split(" | ")[1:4] + line.split(" | ")[5:8] for line in table] == [
+        ["0.05–0.10", "2", "50.0 %", "1", "0", "0"],
+        ["0.10–0.15", "1", "100.0 %", "0", "0", "0"],
+        ["0.15–0.20", "5", "80.0 %", "0", "0", "1"],
+        ["0.30–0.50", "1", "0.0 %", "1", "0", "0"],
+        ["≥ 0.50", "3", "0.0 %", "2", "1", "0"],
+    ]

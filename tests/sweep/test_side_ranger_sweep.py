@@ -34,9 +34,10 @@ def test_a_row_from_before_the_side_rangers_resumes_as_three_rangers() -> None:
 
 
 def test_the_report_command_carries_side_rangers() -> None:
-    row = {**dict.fromkeys(ROW_FIELDS), "case": "corridor-s0-i0", "family": "corridor",
+    case = make_case(CaseKey("corridor", 0, 0))
+    row = {**dict.fromkeys(ROW_FIELDS), "case": case.name, "family": "corridor",
            "navigator": "guarded", "outcome": "timeout", "min_clearance_m": 0.1,
            "profile": "field", "faults": [], "side_rangers": True}
     assert ("`ugv sim cases/corridor-s0-i0.toml --inprocess --navigator guarded --profile "
-            "field --side-rangers`") in markdown([row])
+            "field --side-rangers`") in markdown([row], {case.name: case})
 
