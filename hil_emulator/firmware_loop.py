@@ -67,6 +67,12 @@ HARNESS = FIRMWARE_DIR / "build" / "simavr" / "fil"
 """Where ``make -C arduino_firmware simavr`` puts the harness."""
 BUILD_HINT = "make -C arduino_firmware simavr"
 BOARDS = ("uno", "mega")
+AVR_ARCH = {"uno": 5, "mega": 6}
+"""Each board's AVR architecture number, as the ELF header's ``e_flags`` carry it."""
+ELF_HEADER = struct.Struct("<4sBB12xH16xI")
+"""The ELF header's magic, class, byte order, machine and flags (32-bit little-endian)."""
+EM_AVR = 83
+EF_AVR_MACH = 0x7F
 PACINGS = {"realtime": "realtime", "max": "lockstep"}
 """``--speed`` → the harness' ``--pacing``."""
 STEP_S = 0.001
@@ -115,13 +121,35 @@ def build_elf(board: str, side_rangers: bool) -> Path:
     return FIRMWARE_DIR / "build" / target / f"ugv-fw-{target}.elf"
 
 
-def check_files(elf: Path, harness: Path = HARNESS) -> None:
-    """Raise FirmwareLoopError naming the build command when the harness or the ELF is missing."""
+def elf_board(elf: Path) -> str:
+    """The board an AVR ELF is built for, from its header: the AVR architecture in ``e_flags``
+    (avr5: the Uno's ATmega328P, avr6: the Mega's ATmega2560). Raises FirmwareLoopError for a
+    file that is no 32-bit little-endian AVR ELF or is built for another AVR."""
+    header = elf.read_bytes()[:ELF_HEADER.size]
+    if len(header) < ELF_HEADER.size:
+        raise FirmwareLoopError(f"{elf} is not an AVR ELF file (too short)")
+    magic, word, order, machine, flags = ELF_HEADER.unpack(header)
+    if magic != b"\x7fELF" or word != 1 or order != 1 or machine != EM_AVR:
+        raise FirmwareLoopError(f"{elf} is not an AVR ELF file; build one with: {BUILD_HINT}")
+    arch = flags & EF_AVR_MACH
+    for board, board_arch in AVR_ARCH.items():
+        if arch == board_arch:
+            return board
+    raise FirmwareLoopError(f"{elf} is built for AVR architecture avr{arch}, which neither "
+                            f"board has ({', '.join(f'{b}: avr{a}' for b, a in AVR_ARCH.items())})")
+
+
+def check_files(elf: Path, harness: Path = HARNESS, board: str | None = None) -> None:
+    """Raise FirmwareLoopError naming the build command when the harness or the ELF is missing,
+    and, given ``board``, naming the right board when the ELF is built for the other one."""
     if not harness.is_file() or not os.access(harness, os.X_OK):
         raise FirmwareLoopError(f"the firmware-in-the-loop harness {harness} is missing; "
                                 f"build it with: {BUILD_HINT}")
     if not elf.is_file():
         raise FirmwareLoopError(f"the firmware {elf} is missing; build it with: {BUILD_HINT}")
+    if board is not None and (built := elf_board(elf)) != board:
+        raise FirmwareLoopError(f"{elf} is built for the {built} (avr{AVR_ARCH[built]}), not the "
+                                f"{board} (avr{AVR_ARCH[board]}): run it with --board {built}")
 
 
 class FirmwareWorld:
@@ -247,7 +275,7 @@ class FirmwareLoop:
             raise ValueError(f"board {board!r} is not one of {', '.join(BOARDS)}")
         if speed not in PACINGS:
             raise ValueError(f"speed {speed!r} is not one of {', '.join(PACINGS)}")
-        check_files(elf, harness)
+        check_files(elf, harness, board)
         header = {"scenario": scenario.name, "seed": scenario.seed, "speed": speed,
                   "baud": 115200, "firmware": {"elf": str(elf), "board": board}}
         self._trace = TraceWriter(trace_path, header=header) if trace_path else None

@@ -258,7 +258,7 @@ def load_inputs(args: argparse.Namespace) -> tuple[Scenario, str]:
             scenario = with_side_rangers(scenario)
         FaultPlan.parse(args.fault).check_fitted(scenario.sensors.ranger.names)
         if args.firmware:
-            check_files(Path(args.firmware))
+            check_files(Path(args.firmware), board=args.board)
             firmware_cli.check_rangers(scenario, Path(args.firmware), args.board)
     except (ScenarioError, FaultError, FirmwareLoopError) as error:
         raise UGVError(str(error)) from None

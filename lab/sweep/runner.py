@@ -45,7 +45,7 @@ def check_options(options: RunOptions) -> None:
     try:
         plan = fault_plan(list(options.faults))
         if options.firmware is not None:
-            check_files(Path(options.firmware))
+            check_files(Path(options.firmware), board=options.board)
             check_faults(plan)
     except (InProcessError, FirmwareLoopError, FaultError) as error:
         raise RunnerError(str(error)) from None

@@ -31,6 +31,7 @@ from hil_emulator.firmware_loop import (
     FirmwareLoopError,
     FirmwareWorld,
     build_elf,
+    elf_board,
 )
 from hil_emulator.scenario import Scenario, load_scenario, with_side_rangers
 from pi_controller.logs.fieldlog import read_log
@@ -186,6 +187,31 @@ def test_missing_harness_or_elf_is_a_clear_error(tmp_path: Path, elves: dict[str
     assert done.returncode == 1 and "make -C arduino_firmware simavr" in done.stderr
     assert "Traceback" not in done.stderr
     assert HARNESS.name == "fil"
+
+
+def test_an_elf_run_on_the_wrong_board_is_refused_naming_the_right_one(
+        tmp_path: Path, smoke_harness: Path, elves: dict[str, Path],
+        side_elves: dict[str, Path]) -> None:
+    # the ELF header's AVR architecture: avr5 for the Uno's ATmega328P, avr6 for the Mega's
+    assert {board: elf_board(elf) for board, elf in elves.items()} == {"uno": "uno",
+                                                                        "mega": "mega"}
+    assert {board: elf_board(elf) for board, elf in side_elves.items()} == {"uno": "uno",
+                                                                             "mega": "mega"}
+    scenario = load_scenario("lab")
+    with pytest.raises(FirmwareLoopError, match=r"built for the uno \(avr5\), not the mega "
+                                                r"\(avr6\): run it with --board uno"):
+        FirmwareLoop(scenario, elves["uno"], board="mega", link=str(tmp_path / "tty"))
+    text = tmp_path / "notes.elf"
+    text.write_text("not a firmware\n" * 4)
+    with pytest.raises(FirmwareLoopError, match="is not an AVR ELF file"):
+        FirmwareLoop(scenario, text, board="uno", link=str(tmp_path / "tty"))
+    done = subprocess.run([sys.executable, "-m", "ugv", "sim", "lab", "--firmware",
+                           str(elves["mega"]), "--board", "uno"],
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 4, done.stderr      # bad input: nothing ran
+    assert "built for the mega (avr6), not the uno (avr5): run it with --board mega" in \
+        done.stderr
+    assert "Traceback" not in done.stderr
 
 
 @pytest.mark.parametrize("word", ["flip=0.01", "drop-rx=0.1", "vanish=2@3", "reset@4",
