@@ -15,14 +15,19 @@ round.
   is where the vehicle is), and so is one the sound of a return passed through (the grid's
   cells before the return's arc, :meth:`EvidenceGrid.take_passed`): what moved away is
   forgotten once a cone hears past where it was. "No echo" forgets nothing here: a wall at a
-  slant gives it too, and the walls of a trap are what the memory is for.
+  slant gives it too, and the walls of a trap are what the memory is for. A cell the axle
+  has been in within ``memory_s`` is *driven*: the body fitted there.
 - **Cost.** Crossing a cell costs its width times ``1 + near_cost · (1 − d / near_m)`` within
   ``near_m`` of a remembered cell (d the chessboard distance between centres, the larger of
   the two axis offsets: cheap to grow, and a little wider than round), and ``blocked_cost`` times
   its width within ``block_m`` (the body's half-width: its axle there would put it on the
   cell). Every cost is finite: a gap the map's 15° arcs have smeared shut is still a way, only
   a dear one; the governor and the steering decide whether the body fits. What the vehicle has
-  never seen is free (the free-space assumption of incremental planners).
+  never seen is free (the free-space assumption of incremental planners). A driven cell costs
+  its width alone and is never blocked, whatever is remembered near it: the way the body came
+  in stays a way out. Without that, a dead end whose smeared walls put every cell of it within
+  the half-width of a wall is as dear to leave as to break through its end wall, and the
+  field points at the wall.
 - **Cost to go.** ``V`` (m of weighted way) obeys V(cell) = min over its 8 neighbours of
   V(neighbour) + step · cost(cell), V(goal cell) = 0, and outside the window the straight-line
   distance to the goal. ``sweeps_per_cycle`` Jacobi sweeps of that equation run each cycle
@@ -112,6 +117,7 @@ class Route:
                              f"evidence grid's cells ({grid.params.cell_m} m)")
         n = self.cells
         self._seen_s = np.full((n, n), -math.inf)
+        self._driven_s = np.full((n, n), -math.inf)
         self._value = np.zeros((n + 2, n + 2), dtype=np.float32)   # a ring outside the window
         self._step_cost = np.full((n, n), p.cell_m, dtype=np.float32)
         self._diagonal_cost = _DIAGONAL * self._step_cost
@@ -147,6 +153,7 @@ class Route:
         if self._placed:
             di, dj = round((x0 - self.x0_m) / c), round((y0 - self.y0_m) / c)
             self._seen_s = shifted(self._seen_s, di, dj, -math.inf)
+            self._driven_s = shifted(self._driven_s, di, dj, -math.inf)
             inner = shifted(self._value[1:-1, 1:-1], di, dj, math.nan)
         else:
             inner = np.full((self.cells, self.cells), math.nan)
@@ -186,6 +193,7 @@ class Route:
     def reset(self) -> None:
         """Forget everything remembered (the estimate jumped: the map no longer matches)."""
         self._seen_s[:] = -math.inf
+        self._driven_s[:] = -math.inf
         self.detour = False
         self._held = None
         if self._placed:
@@ -195,7 +203,8 @@ class Route:
     # -- each cycle ---------------------------------------------------------------------
     def update(self, t_s: float, pose: Pose, goal: tuple[float, float]) -> None:
         """Take the map at ``t_s`` (s) with the vehicle at ``pose`` and the goal at ``goal``
-        (world, m): remember (every ``cost_period_s``), recost (the cycle after), sweep."""
+        (world, m): mark the axle's cell driven, remember (every ``cost_period_s``), recost
+        (the cycle after), sweep."""
         p = self.params
         self._t_s = t_s
         if goal != self._goal:
@@ -203,6 +212,9 @@ class Route:
             if self._placed:
                 self._reset_value(np.full((self.cells, self.cells), math.nan))
         self._follow(pose.x_m, pose.y_m)
+        i, j = self.index(pose.x_m, pose.y_m)
+        if self._inside(i, j):
+            self._driven_s[i, j] = t_s
         if t_s - self._cost_s >= p.cost_period_s:   # the two halves in different cycles
             self._remember(t_s, pose)
             self._cost_s = t_s
@@ -283,6 +295,9 @@ class Route:
                 elif d < p.near_m:
                     np.copyto(cost, c * (1.0 + p.near_cost * (1.0 - d / p.near_m)),
                               where=rings[k])
+        driven = t_s - self._driven_s < p.memory_s
+        np.copyto(cost, c, where=driven)
+        self._blocked &= ~driven
         self._step_cost = cost
         self._diagonal_cost = np.float32(_DIAGONAL) * cost
 

@@ -201,3 +201,33 @@ def test_a_return_heard_past_a_remembered_cell_forgets_it_and_silence_does_not(r
     grid.update(1.2, START, front)          # a return from beyond it: the sound passed there
     settled(route, START, GOAL, t_s=1.2, cycles=10)
     assert not route.remembered(1.4)[box]
+
+
+def dead_end_channel(rect, grid: EvidenceGrid) -> None:
+    """A channel 0.4 m wide along y = 0 from x = −2 to its closed end at x = 1.0, between
+    walls 0.5 m thick: as narrow and as thick as smeared arcs leave them, every cell of it
+    within the body's half-width of a wall."""
+    rect(grid, -2.0, 0.2, 1.5, 0.7)
+    rect(grid, -2.0, -0.7, 1.5, -0.2)
+    rect(grid, 1.0, -0.2, 1.5, 0.2)
+
+
+def test_the_way_the_body_came_in_stays_a_way_out_of_a_dead_end(rect):
+    goal, inside = (2.5, 0.0), Pose(0.6, 0.0, 0.0)
+    grid = EvidenceGrid(G)
+    dead_end_channel(rect, grid)
+    placed = Route(G, grid)
+    placed.arm(0.0)
+    settled(placed, inside, goal, cycles=200)
+    # set down inside, the channel is as dear as the walls: the way out is not back
+    assert placed.aim(inside)[0] > inside.x_m - 0.1
+    drove = Route(G, grid)
+    drove.arm(0.0)
+    for k in range(311):                    # in along y = 0 from x = −2.5 at 0.5 m/s
+        drove.update(0.02 * k, Pose(-2.5 + 0.01 * k, 0.0, 0.0), goal)
+    settled(drove, inside, goal, t_s=6.3, cycles=200)
+    # the cells the axle passed over cost their length: back out the way it came, and round
+    assert drove.value_at(-1.5, 0.0) < drove.value_at(0.9, 0.0)
+    assert drove.detour
+    aim = drove.aim(inside)
+    assert aim[0] < inside.x_m - 0.5 and abs(aim[1]) < 0.1
