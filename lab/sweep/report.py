@@ -9,7 +9,8 @@
   the widest way less the footprint's half-width, :func:`spare_m`), then the worst runs, each
   with the `ugv sim` command that reproduces it.
 - ``dashboard.png``: success rate per family with its interval (one bar per navigator), the
-  histogram of minimum clearances, and thumbnails of the ``WORST_SHOWN`` worst runs: layout at
+  histogram of minimum clearances, the success rate by room to spare (with its interval, one
+  line per navigator), and thumbnails of the ``WORST_SHOWN`` worst runs: layout at
   t = 0 (movers outlined), the shortest way (dashed), the driven path and the first contact.
 - ``cases/NAME.toml``: the scenario of each worst run.
 """
@@ -52,8 +53,20 @@ def _spare_bin(spare: float) -> str:
     return f"≥ {SPARE_BINS_M[k]:.2f}"
 
 
-def _by_spare(rows: list[dict], cases: Mapping[str, Case]) -> list[str]:
+def spare_groups(rows: list[dict], cases: Mapping[str, Case]
+                 ) -> dict[str, dict[str, list[dict]]]:
+    """Rows by navigator, then by bin of room to spare (``SPARE_BINS_M``, labelled like
+    "0.05–0.10", in increasing order; empty bins left out)."""
     spare = {row["case"]: spare_m(cases[row["case"]]) for row in rows}
+    out: dict[str, dict[str, list[dict]]] = {}
+    for navigator, group in by_navigator(rows).items():
+        bins = out.setdefault(navigator, {})
+        for row in sorted(group, key=lambda r: spare[r["case"]]):
+            bins.setdefault(_spare_bin(spare[row["case"]]), []).append(row)
+    return out
+
+
+def _by_spare(rows: list[dict], cases: Mapping[str, Case]) -> list[str]:
     lines = ["", "## By the room to spare", "",
              "Room to spare: how far the widest way from start to goal keeps the footprint "
              "from every wall and static obstacle where it is tightest (m, each side; the "
@@ -61,10 +74,7 @@ def _by_spare(rows: list[dict], cases: Mapping[str, Case]) -> list[str]:
              "| navigator | room to spare m | runs | success | 95 % interval | collisions at "
              "fault | collisions not at fault | timeouts | gave up |",
              "|---|---|--:|--:|---|--:|--:|--:|--:|"]
-    for navigator, group in by_navigator(rows).items():
-        bins: dict[str, list[dict]] = {}
-        for row in sorted(group, key=lambda r: spare[r["case"]]):
-            bins.setdefault(_spare_bin(spare[row["case"]]), []).append(row)
+    for navigator, bins in spare_groups(rows, cases).items():
         for label, members in bins.items():
             t = tally(members)
             lo, hi = t.interval
@@ -164,6 +174,13 @@ def _draw_case(ax: object, case: Case, row: dict) -> None:
                  f"clearance {_fmt(row['min_clearance_m'])} m", fontsize=7)
 
 
+def _error_bars(tallies: list[Tally]) -> list[list[float]]:
+    """Matplotlib's ``yerr`` of the success rates: how far each 95 % interval reaches below
+    and above its rate (never negative, though rounding may put a bound past its rate)."""
+    return [[max(0.0, t.success_rate - t.interval[0]) for t in tallies],
+            [max(0.0, t.interval[1] - t.success_rate) for t in tallies]]
+
+
 def dashboard(rows: list[dict], cases: Mapping[str, Case], path: Path) -> None:
     """Draw ``dashboard.png`` (see the module docstring) into ``path``."""
     import matplotlib
@@ -179,22 +196,18 @@ def dashboard(rows: list[dict], cases: Mapping[str, Case], path: Path) -> None:
     navigators = list(dict.fromkeys(n for _, n in by_group))
     width = 0.8 / max(1, len(navigators))
     for k, navigator in enumerate(navigators):
-        xs, rates, lows, highs = [], [], [], []
+        xs, tallies = [], []
         for i, family in enumerate(families):
-            if (family, navigator) not in by_group:
-                continue
-            t = tally(by_group[family, navigator])
-            lo, hi = t.interval
-            xs.append(i - 0.4 + (k + 0.5) * width)
-            rates.append(t.success_rate)
-            lows.append(t.success_rate - lo)
-            highs.append(hi - t.success_rate)
-        ax_rate.bar(xs, rates, width, yerr=[lows, highs], capsize=3, label=navigator)
+            if (family, navigator) in by_group:
+                xs.append(i - 0.4 + (k + 0.5) * width)
+                tallies.append(tally(by_group[family, navigator]))
+        ax_rate.bar(xs, [t.success_rate for t in tallies], width, yerr=_error_bars(tallies),
+                    capsize=3, label=navigator)
     ax_rate.set_xticks(range(len(families)), families)
     ax_rate.set_ylim(0.0, 1.0)
     ax_rate.set_ylabel("success rate (95 % Wilson interval)")
     ax_rate.legend()
-    ax_hist = fig.add_subplot(grid[0, 2:])
+    ax_hist = fig.add_subplot(grid[0, 2])
     for navigator in navigators:
         values = [r["min_clearance_m"] for r in rows
                   if r["navigator"] == navigator and r["min_clearance_m"] is not None]
@@ -202,6 +215,18 @@ def dashboard(rows: list[dict], cases: Mapping[str, Case], path: Path) -> None:
     ax_hist.set_xlabel("minimum clearance (m)")
     ax_hist.set_ylabel("runs")
     ax_hist.legend()
+    ax_spare = fig.add_subplot(grid[0, 3])
+    labels = [_spare_bin(edge) for edge in SPARE_BINS_M]
+    for navigator, bins in spare_groups(rows, cases).items():
+        xs = [labels.index(label) for label in bins]
+        tallies = [tally(members) for members in bins.values()]
+        ax_spare.errorbar(xs, [t.success_rate for t in tallies], yerr=_error_bars(tallies),
+                          marker="o", capsize=3, label=navigator)
+    ax_spare.set_xticks(range(len(labels)), labels, rotation=45, ha="right", fontsize=8)
+    ax_spare.set_xlabel("room to spare, each side (m)")
+    ax_spare.set_ylim(0.0, 1.0)
+    ax_spare.set_ylabel("success rate")
+    ax_spare.legend(fontsize=8)
     for k, row in enumerate(worst(rows, WORST_SHOWN)):
         _draw_case(fig.add_subplot(grid[1 + k // 4, k % 4]), cases[row["case"]], row)
     fig.tight_layout()
