@@ -28,7 +28,7 @@ from hil_emulator.sabertooth import SabertoothParams
 from hil_emulator.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from hil_emulator.vehicle import VehicleParams
 from lab.sweep.families import FAMILIES, LayoutError
-from lab.sweep.planner import Plan, plan, widest_clearance_m
+from lab.sweep.planner import Plan, plan, spare_m
 from lab.sweep.toml_writer import dumps
 from pi_controller.config import NavigatorConfig
 from pi_controller.errors import UGVError
@@ -62,8 +62,8 @@ class Case:
     first was solvable) and ``redraws`` why the others were dropped (``placement``: an
     obstacle found no place, ``loader``: the scenario loader refused it, ``blocked``: no way
     for the footprint); ``shortest_path_m`` the planner's shortest way (m), ``plan`` its
-    vertices (m, world) and ``widest_clearance_m`` the clearance of the widest way (m,
-    :func:`~lab.sweep.planner.widest_clearance_m`).
+    vertices (m, world) and ``spare_m`` the room the layout leaves the body on each side
+    where it is tightest (m, :func:`~lab.sweep.planner.spare_m`).
     """
 
     family: str
@@ -74,7 +74,7 @@ class Case:
     attempts: int
     shortest_path_m: float
     plan: tuple[tuple[float, float], ...]
-    widest_clearance_m: float
+    spare_m: float
     redraws: tuple[tuple[str, int], ...] = ()
 
     def scenario(self, profile: str | None = None) -> Scenario:
@@ -137,7 +137,7 @@ def make_case(key: CaseKey) -> Case:
             continue
         table["time_limit_s"] = time_limit_s(way.length_m)
         return Case(key.family, key.seed, key.index, name, table, attempt, way.length_m,
-                    way.waypoints, widest_clearance_m(scenario), tuple(redraws.items()))
+                    way.waypoints, spare_m(scenario), tuple(redraws.items()))
     raise CaseError(f"{name}: no solvable layout in {MAX_ATTEMPTS} draws ({redraws})")
 
 
@@ -159,7 +159,7 @@ def case_from_file(path: Path, index: int) -> Case:
     # the defaults the loader filled in, written out so the row and the copy carry them
     table.update(name=scenario.name, seed=scenario.seed, time_limit_s=scenario.time_limit_s)
     return Case(Path(path).resolve().parent.name, scenario.seed, index, scenario.name, table, 1,
-                way.length_m, way.waypoints, widest_clearance_m(scenario))
+                way.length_m, way.waypoints, spare_m(scenario))
 
 
 def write_case(case: Case, path: Path) -> Path:

@@ -20,7 +20,7 @@ grid's clearance whose cells above it join the start to the goal (4-connected, a
 diagonal steps need both cells they cut past), found by bisection over the grid's levels: a
 way of that clearance exists on the grid, one of any level above does not. Less the
 footprint's half-width it is the room the body has to spare on each side at the narrowest
-point it must pass.
+point it must pass (:func:`spare_m`).
 """
 
 from __future__ import annotations
@@ -164,6 +164,12 @@ def widest_clearance_m(scenario: Scenario, cell_m: float = CELL_M) -> float:
         else:
             high = mid - 1
     return float(levels[low])
+
+
+def spare_m(scenario: Scenario, cell_m: float = CELL_M) -> float:
+    """The room (m) the layout leaves the body on each side where it is tightest: the widest
+    way's clearance less the footprint's half-width."""
+    return widest_clearance_m(scenario, cell_m) - 0.5 * scenario.vehicle.footprint_width_m
 
 
 def _graph(free: np.ndarray, cell_m: float) -> coo_matrix:

@@ -5,9 +5,9 @@
   clearance (m) and the median ratio of path length to the shortest way over successful runs —
   then per navigator over all families the same with the at-fault contacts split into
   static obstacles and walls, and movers (each with its share of the runs), then per navigator
-  the same outcomes by the room the layout leaves the body (``SPARE_BINS_M``: the clearance of
-  the widest way less the footprint's half-width, :func:`spare_m`), then the worst runs, each
-  with the `ugv sim` command that reproduces it.
+  the same outcomes by the room the layout leaves the body (``SPARE_BINS_M``: the case's
+  ``spare_m``, the clearance of the widest way less the footprint's half-width), then the
+  worst runs, each with the `ugv sim` command that reproduces it.
 - ``dashboard.png``: success rate per family with its interval (one bar per navigator), the
   histogram of minimum clearances, the success rate by room to spare (with its interval, one
   line per navigator), and thumbnails of the ``WORST_SHOWN`` worst runs: layout at
@@ -40,12 +40,6 @@ def _share(count: int, runs: int) -> str:
     return f"{100 * count / runs:.1f} %" if runs else "–"
 
 
-def spare_m(case: Case) -> float:
-    """The room (m) the case's layout leaves the body on each side where it is tightest: the
-    widest way's clearance less the footprint's half-width."""
-    return case.widest_clearance_m - 0.5 * case.scenario().vehicle.footprint_width_m
-
-
 def _spare_bin(spare: float) -> str:
     k = max(bisect_right(SPARE_BINS_M, spare) - 1, 0)
     if k + 1 < len(SPARE_BINS_M):
@@ -57,7 +51,7 @@ def spare_groups(rows: list[dict], cases: Mapping[str, Case]
                  ) -> dict[str, dict[str, list[dict]]]:
     """Rows by navigator, then by bin of room to spare (``SPARE_BINS_M``, labelled like
     "0.05–0.10", in increasing order; empty bins left out)."""
-    spare = {row["case"]: spare_m(cases[row["case"]]) for row in rows}
+    spare = {row["case"]: cases[row["case"]].spare_m for row in rows}
     out: dict[str, dict[str, list[dict]]] = {}
     for navigator, group in by_navigator(rows).items():
         bins = out.setdefault(navigator, {})

@@ -1,7 +1,8 @@
 """The report: a table row per family × navigator, the worst runs, a dashboard PNG."""
 
 from lab.sweep.cases import CaseKey, make_case
-from lab.sweep.report import markdown, spare_m, write_report
+from lab.sweep.planner import widest_clearance_m
+from lab.sweep.report import markdown, write_report
 from lab.sweep.rows import ROW_FIELDS
 
 
@@ -50,10 +51,10 @@ def test_outcomes_by_the_room_to_spare() -> None:
     rooms = [make_case(CaseKey("room", 2, i)) for i in range(8)]
     traps = [make_case(CaseKey("trap", 2, i)) for i in range(4)]
     for case in rooms + traps:
-        assert abs(spare_m(case) - (case.widest_clearance_m - 0.225)) < 1e-12
-    spares = [round(spare_m(c), 2) for c in rooms]
+        assert abs(case.spare_m - (widest_clearance_m(case.scenario()) - 0.225)) < 1e-12
+    spares = [round(c.spare_m, 2) for c in rooms]
     assert spares == [0.16, 0.17, 0.14, 0.07, 0.16, 0.18, 0.06, 0.18]
-    assert [round(spare_m(c), 2) for c in traps] == [0.58, 0.58, 0.58, 0.45]
+    assert [round(c.spare_m, 2) for c in traps] == [0.58, 0.58, 0.58, 0.45]
     rows = [row(c, "switch", "success") for c in rooms[:6]]
     rows += [row(rooms[6], "switch", "collision", True), row(rooms[7], "switch", "timeout")]
     rows += [row(c, "blend", "collision", i != 1) for i, c in enumerate(traps)]
